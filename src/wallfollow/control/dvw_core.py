@@ -11,7 +11,7 @@ Frames (REP 103): robot frame, x forward, y left, angles counter-clockwise. The 
 follows a wall on the right (negative beam angles); a left wall uses mirrored beam
 angles (see :class:`wallfollow.control.dvw.DVWParams`).
 
-Sign convention (READING.md point 4). With the fitted line ``y = a x + b`` (eq. 4),
+Sign convention (docs/paper.md §4). With the fitted line ``y = a x + b`` (eq. 4),
 ``d = |b| / sqrt(1 + a^2)`` and ``theta = atan(a)``, the distance error is signed by the
 side::
 

@@ -7,7 +7,7 @@ Averages over time are averages over control steps, which is what the paper's "a
 linear velocity" and "average distance error" are: means of the per-step values plotted
 in its Fig. 9, 10 and 12.
 
-Two distance errors are reported (READING.md point 7):
+Two distance errors are reported (docs/paper.md §7):
 
 * the **virtual** error ``d - d_w`` (paper eq. 9, with ``d`` the distance to the fitted
   virtual wall) over the steps that had a wall; this is the number the paper reports;
