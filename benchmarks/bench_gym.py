@@ -24,7 +24,7 @@ from wallfollow.envs import WallFollowEnv
 from wallfollow.runs.profiles import get_profile
 from wallfollow.sim.lidar import Lidar
 from wallfollow.sim.simulation import Simulation
-from wallfollow.sim.world import load_world
+from wallfollow.sim.world_loader import load_world
 
 
 def _median_s(fn: Callable[[], object], repeats: int) -> float:

@@ -58,7 +58,8 @@ from wallfollow.sim.lidar import (
     cast_ranges_reference,
     scan_ranges,
 )
-from wallfollow.sim.world import World, load_world
+from wallfollow.sim.world import World
+from wallfollow.sim.world_loader import load_world
 
 TARGET_50 = 100_000.0
 TARGET_1000 = 5_000.0

@@ -31,7 +31,7 @@ from wallfollow.runs.profiles import get_profile
 from wallfollow.sim.lidar import Lidar
 from wallfollow.sim.simulation import Simulation
 from wallfollow.sim.tracesink import TraceSink
-from wallfollow.sim.world import load_world
+from wallfollow.sim.world_loader import load_world
 
 
 def _sim(seed: int) -> Simulation:

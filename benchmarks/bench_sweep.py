@@ -40,7 +40,7 @@ from wallfollow.sim.fast import FastEpisode, compiled_episode, run_fast, run_fas
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.robot import RobotParams
 from wallfollow.sim.simulation import Simulation
-from wallfollow.sim.world import load_world
+from wallfollow.sim.world_loader import load_world
 
 TARGET_STEPS_PER_S = 200_000
 DT_S = 0.1

@@ -28,7 +28,7 @@ from wallfollow.runs.episode import ObservedController
 from wallfollow.runs.profiles import get_profile
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.simulation import Simulation
-from wallfollow.sim.world import load_world
+from wallfollow.sim.world_loader import load_world
 
 
 def simulate(world: str, fov_deg: float, resolution_deg: float, range_max_m: float, duration_s: float,

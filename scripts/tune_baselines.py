@@ -55,7 +55,7 @@ from wallfollow.runs.metrics import compute_metrics
 from wallfollow.runs.profiles import get_profile
 from wallfollow.sim.lidar import Lidar
 from wallfollow.sim.simulation import Simulation
-from wallfollow.sim.world import load_world
+from wallfollow.sim.world_loader import load_world
 
 CONTROLLERS: dict[str, tuple[type, type]] = {
     "two-beam-pd": (TwoBeamPDController, TwoBeamPDParams),

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from wallfollow.sim.world import list_worlds, load_world
+from wallfollow.sim.world_loader import list_worlds, load_world
 
 
 def world_table() -> str:

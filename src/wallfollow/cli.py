@@ -221,7 +221,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         raise ConfigError(f"must be >= 0, got {args.seed}", field="--seed")
     if not (math.isfinite(args.duration_s) and args.duration_s > 0):
         raise ConfigError(f"must be a finite number > 0, got {args.duration_s}", field="--duration-s")
-    from .sim.world import load_world
+    from .sim.world_loader import load_world
 
     world = load_world(args.world, unknown_is_free=args.unknown_is_free, start=start, side=args.side)
     record = Path(args.record) if args.record else None
@@ -329,7 +329,7 @@ def _print_summary(m: dict[str, Any], written: Sequence[Path], wall_s: float) ->
 
 # ---------------------------------------------------------------------------- worlds
 def _cmd_worlds(args: argparse.Namespace) -> int:
-    from .sim.world import list_worlds
+    from .sim.world_loader import list_worlds
 
     worlds = list_worlds()
     width = max((len(n) for n, _ in worlds), default=0)
@@ -348,7 +348,7 @@ def _cmd_controllers(args: argparse.Namespace) -> int:
 
 
 def _cmd_show_world(args: argparse.Namespace) -> int:
-    from .sim.world import load_world
+    from .sim.world_loader import load_world
 
     start = parse_start(args.start) if args.start is not None else None
     out = Path(args.out) if args.out else Path(f"{Path(args.world).stem}.png")

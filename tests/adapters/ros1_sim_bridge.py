@@ -54,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
     # The simulator first, from the venv (numpy, numba, yaml land in sys.modules) ...
     from wallfollow.sim.lidar import Lidar, LidarParams
     from wallfollow.sim.robot import RobotParams, advance, clearance, side_wall_distance
-    from wallfollow.sim.world import load_world
+    from wallfollow.sim.world_loader import load_world
 
     world = load_world(args.world)
     lidar = Lidar(LidarParams.paper_sensor())

@@ -26,7 +26,7 @@ from wallfollow.adapters.irsim import (  # noqa: E402
 )
 from wallfollow.errors import ConfigError, ScanError  # noqa: E402
 from wallfollow.runs.episode import run_episode  # noqa: E402
-from wallfollow.sim.world import load_world  # noqa: E402
+from wallfollow.sim.world_loader import load_world  # noqa: E402
 
 
 def _dict(n, angle_range, ranges, rmin=0.1, rmax=5.0, valid=None):

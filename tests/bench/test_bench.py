@@ -29,7 +29,7 @@ from wallfollow.bench.grid import EpisodeSpec, build_grid
 from wallfollow.bench.report import results_csv_text
 from wallfollow.cli import main
 from wallfollow.control import registry
-from wallfollow.sim.world import list_worlds
+from wallfollow.sim.world_loader import list_worlds
 
 WORLDS = tuple(name for name, _ in list_worlds())[:2]
 CONTROLLERS = ("dvw", "two-beam-pd")

@@ -12,7 +12,7 @@ from wallfollow.control.registry import make_controller
 from wallfollow.runs.profiles import get_profile
 from wallfollow.sim.lidar import Lidar
 from wallfollow.sim.simulation import Simulation
-from wallfollow.sim.world import load_world, world_from_dict
+from wallfollow.sim.world_loader import load_world, world_from_dict
 
 BASELINES = ["two-beam-pd", "switching", "fsm", "fuzzy"]
 

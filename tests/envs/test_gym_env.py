@@ -26,7 +26,8 @@ from wallfollow.runs.profiles import get_profile  # noqa: E402
 from wallfollow.sim.lidar import Lidar  # noqa: E402
 from wallfollow.sim.robot import side_wall_distance  # noqa: E402
 from wallfollow.sim.simulation import Simulation  # noqa: E402
-from wallfollow.sim.world import World, load_world  # noqa: E402
+from wallfollow.sim.world import World  # noqa: E402
+from wallfollow.sim.world_loader import load_world  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 # A straight corridor along +x: right wall at y = 0, left wall at y = 3.

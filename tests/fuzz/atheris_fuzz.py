@@ -28,7 +28,9 @@ with atheris.instrument_imports(include=["wallfollow", "yaml", "fuzz_targets"]):
     import wallfollow.runs.replay
     import wallfollow.scan
     import wallfollow.sim.maps
-    import wallfollow.sim.world  # noqa: F401
+    import wallfollow.sim.world
+    import wallfollow.sim.world_loader
+    import wallfollow.sim.yaml_fields  # noqa: F401
 
 WORK = Path(tempfile.mkdtemp(prefix="wallfollow-fuzz-"))
 _BAGS: dict[str, bytes] = {}

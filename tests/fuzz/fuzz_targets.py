@@ -52,7 +52,8 @@ def _names_file(err: ConfigError, path: Path) -> None:
 
 def check_world_file(data: bytes, path: Path) -> Any:
     """``load_world`` on a YAML world file with content ``data``."""
-    from wallfollow.sim.world import World, load_world
+    from wallfollow.sim.world import World
+    from wallfollow.sim.world_loader import load_world
 
     path.write_bytes(data)
     with time_limit():
@@ -68,7 +69,8 @@ def check_world_file(data: bytes, path: Path) -> Any:
 
 def check_map_files(yaml_data: bytes, image_data: bytes, yaml_path: Path, image_name: str) -> Any:
     """``load_world`` on a map_server YAML (``yaml_data``) beside an image file."""
-    from wallfollow.sim.world import World, load_world
+    from wallfollow.sim.world import World
+    from wallfollow.sim.world_loader import load_world
 
     yaml_path.write_bytes(yaml_data)
     (yaml_path.parent / image_name).write_bytes(image_data)

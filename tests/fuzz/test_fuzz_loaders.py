@@ -30,7 +30,7 @@ from hypothesis import strategies as st
 
 from wallfollow.control.dvw import DVWParams
 from wallfollow.errors import ConfigError
-from wallfollow.sim.world import builtin_world_path
+from wallfollow.sim.world_loader import builtin_world_path
 
 FUZZ = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

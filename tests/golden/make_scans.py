@@ -21,7 +21,7 @@ import math
 from pathlib import Path
 
 from wallfollow.sim.lidar import Lidar, LidarParams
-from wallfollow.sim.world import load_world
+from wallfollow.sim.world_loader import load_world
 
 OUT = Path(__file__).resolve().parent / "scans_scene1.json"
 

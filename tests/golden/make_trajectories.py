@@ -35,7 +35,8 @@ from wallfollow.control.dvw import DVWController, DVWParams
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.robot import RobotParams
 from wallfollow.sim.simulation import Simulation, Trace
-from wallfollow.sim.world import World, load_world
+from wallfollow.sim.world import World
+from wallfollow.sim.world_loader import load_world
 
 HERE = Path(__file__).resolve().parent
 

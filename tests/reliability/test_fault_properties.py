@@ -39,7 +39,7 @@ from wallfollow.sim.faults import (
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.robot import RobotParams
 from wallfollow.sim.simulation import Simulation
-from wallfollow.sim.world import load_world
+from wallfollow.sim.world_loader import load_world
 
 _WORLDS = {name: load_world(name) for name in ("scene2", "corridor", "u_turn", "pillar")}
 

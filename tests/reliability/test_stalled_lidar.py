@@ -25,7 +25,7 @@ from wallfollow.runs.profiles import paper_robot
 from wallfollow.sim.faults import StaleScans
 from wallfollow.sim.lidar import Lidar
 from wallfollow.sim.simulation import Simulation
-from wallfollow.sim.world import load_world
+from wallfollow.sim.world_loader import load_world
 
 TIMEOUT_S = 0.5
 

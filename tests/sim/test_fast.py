@@ -11,7 +11,8 @@ from wallfollow.sim import fast
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.robot import RobotParams
 from wallfollow.sim.simulation import TRACE_COLUMNS, Simulation, Trace
-from wallfollow.sim.world import World, load_world
+from wallfollow.sim.world import World
+from wallfollow.sim.world_loader import load_world
 
 PAPER_LIDAR = LidarParams(rate_hz=10.0)  # the paper's sensor, scanned every 0.1 s step
 NOISY_LIDAR = LidarParams(noise_sigma_m=0.02, dropout_prob=0.02, rate_hz=5.5)

@@ -29,7 +29,7 @@ from wallfollow.sim.faults import (
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.robot import RobotParams
 from wallfollow.sim.simulation import TRACE_COLUMNS, Simulation
-from wallfollow.sim.world import load_world
+from wallfollow.sim.world_loader import load_world
 
 N = 360
 

@@ -714,7 +714,7 @@ def _golden() -> dict:
 
 
 def test_golden_world_is_the_current_scene1() -> None:
-    from wallfollow.sim.world import load_world
+    from wallfollow.sim.world_loader import load_world
 
     data = _golden()
     w = load_world(data["world"])

@@ -23,7 +23,7 @@ from wallfollow.sim.maps import (
     read_map_image,
 )
 from wallfollow.sim.pose import Pose
-from wallfollow.sim.world import load_world
+from wallfollow.sim.world_loader import load_world
 
 DATA = Path(__file__).resolve().parent / "data"
 
@@ -370,7 +370,7 @@ MAP_OK = {
         ({"image": ""}, "image", ["image file name"]),
         ({"image": "missing.pgm"}, "image", ["not found", "missing.pgm"]),
         ({"start": [1, 2]}, "start", ["[x_m, y_m, yaw_rad]"]),
-        ({"side": "up"}, "side", ["right, left"]),
+        ({"side": "up"}, "side", ["must be 'right' or 'left'"]),
     ],
 )
 def test_bad_map_yaml(tmp_path: Path, change: dict, field: str, words: list[str]) -> None:

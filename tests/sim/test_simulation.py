@@ -16,7 +16,8 @@ from wallfollow.errors import ConfigError
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.robot import CONTACT_TOL_M, RobotParams
 from wallfollow.sim.simulation import TRACE_COLUMNS, Simulation, Trace, num_steps, scan_index_at
-from wallfollow.sim.world import World, load_world
+from wallfollow.sim.world import World
+from wallfollow.sim.world_loader import load_world
 
 # A 40 m corridor, 2 m wide, closed at both ends (walls at y = 0 and y = 2, x = 0 and x = 40).
 CORRIDOR = World(

@@ -12,7 +12,7 @@ from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.robot import RobotParams
 from wallfollow.sim.simulation import TRACE_COLUMNS, Simulation
 from wallfollow.sim.tracesink import TraceSink
-from wallfollow.sim.world import load_world
+from wallfollow.sim.world_loader import load_world
 
 
 def _sim(seed: int = 1) -> Simulation:

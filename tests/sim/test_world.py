@@ -1,4 +1,4 @@
-"""Tests for wallfollow.sim.world: the World type, the YAML world format, the built-in worlds."""
+"""Tests for wallfollow.sim.world and world_loader: World, the YAML world format, built-in worlds."""
 
 from __future__ import annotations
 
@@ -16,14 +16,9 @@ from hypothesis import strategies as st
 from wallfollow.errors import ConfigError
 from wallfollow.sim.geometry import point_segment_distance
 from wallfollow.sim.pose import Pose
-from wallfollow.sim.world import (
-    START_CLEARANCE_M,
-    World,
-    list_worlds,
-    load_world,
-    read_yaml,
-    world_from_dict,
-)
+from wallfollow.sim.world import START_CLEARANCE_M, World
+from wallfollow.sim.world_loader import list_worlds, load_world, world_from_dict
+from wallfollow.sim.yaml_fields import read_yaml
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -149,7 +144,7 @@ ERROR_CASES = [
     ),
     ("walls: [[[0, 0], [1, 0]]]\ncircles:\n  - [1, 1, 1]\n", "circles[0]", ["center"]),
     ("walls: [[[0, 0], [1, 0]]]\ncircles: 1\n", "circles", ["list"]),
-    ("walls: [[[0, 0], [1, 0]]]\nside: middle\n", "side", ["right, left", "middle"]),
+    ("walls: [[[0, 0], [1, 0]]]\nside: middle\n", "side", ["must be 'right' or 'left'", "middle"]),
     ("walls: [[[0, 0], [1, 0]]]\nstart: [1, 2]\n", "start", ["[x_m, y_m, yaw_rad]"]),
     ("walls: [[[0, 0], [1, 0]]]\nstart: [1, 2, .nan]\n", "start[2]", ["finite"]),
     (

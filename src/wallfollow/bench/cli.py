@@ -156,7 +156,7 @@ def _check_worlds(names: Sequence[str], *, remote: bool) -> None:
     """Load every world once here, so a typo or a broken file stops the bench before
     it starts. On a remote cluster a path may exist only on the workers, so paths that
     do not exist here are left for the workers to load."""
-    from ..sim.world import list_worlds, load_world
+    from ..sim.world_loader import list_worlds, load_world
 
     builtin = {name for name, _ in list_worlds()}
     for name in names:
@@ -323,7 +323,7 @@ def run_bench(args: argparse.Namespace) -> int:
         if args.worlds:
             worlds = list(args.worlds)
         else:
-            from ..sim.world import list_worlds
+            from ..sim.world_loader import list_worlds
 
             worlds = [name for name, _ in list_worlds()]
         out = Path(args.out)

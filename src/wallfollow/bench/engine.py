@@ -156,7 +156,7 @@ def _world(name_or_path: str) -> Any:
     (9 of 18 ms on scene 1). A ``World`` is immutable, so the episodes of one worker can
     share it; a file edited while the benchmark runs is not seen again.
     """
-    from ..sim.world import load_world
+    from ..sim.world_loader import load_world
 
     return load_world(name_or_path)
 

@@ -108,7 +108,7 @@ def run_soak(
     from ..sim.lidar import Lidar
     from ..sim.simulation import TRACE_COLUMNS, Simulation
     from ..sim.tracesink import TraceSink
-    from ..sim.world import load_world
+    from ..sim.world_loader import load_world
 
     prof = get_profile(profile)
     w = load_world(world)

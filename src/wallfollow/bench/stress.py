@@ -136,7 +136,7 @@ def build_stress_grid(
 def _stress_episode(spec: EpisodeSpec) -> EpisodeOutcome:
     from ..runs.episode import run_episode
     from ..sim.faults import fault_from_level
-    from ..sim.world import load_world
+    from ..sim.world_loader import load_world
 
     if not isinstance(spec, StressSpec):
         raise TypeError(f"expected a StressSpec, got {type(spec).__name__}")

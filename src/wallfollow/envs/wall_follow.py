@@ -204,7 +204,8 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
         from ..runs.profiles import get_profile
         from ..sim.lidar import Lidar
         from ..sim.simulation import resolve_side, validate_start, world_arrays
-        from ..sim.world import World, load_world
+        from ..sim.world import World
+        from ..sim.world_loader import load_world
 
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(f"expected None or 'rgb_array', got {render_mode!r}", field="render_mode")

@@ -148,7 +148,7 @@ def read_params_file(path: str | Path) -> dict[str, Any]:
         ConfigError: ``source`` = the file, when it is missing, not YAML, empty or not a
             mapping.
     """
-    from ..sim.world import read_yaml
+    from ..sim.yaml_fields import read_yaml
 
     data = read_yaml(path)
     if not isinstance(data, Mapping):
@@ -208,7 +208,8 @@ def run_episode(
     from ..sim.lidar import Lidar
     from ..sim.pose import as_pose
     from ..sim.simulation import Simulation
-    from ..sim.world import World, load_world
+    from ..sim.world import World
+    from ..sim.world_loader import load_world
 
     prof = get_profile(profile)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:

@@ -18,7 +18,8 @@ from .lidar import Lidar, LidarParams
 from .pose import Pose, as_pose
 from .robot import RobotParams
 from .simulation import Simulation, Trace
-from .world import World, list_worlds, load_world
+from .world import World
+from .world_loader import list_worlds, load_world
 
 __all__ = [
     "FastEpisode",

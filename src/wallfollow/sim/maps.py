@@ -41,17 +41,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ConfigError
+from ..side import check_side
 from .geometry import point_segment_distance
 from .pose import Pose, as_pose
-from .world import (
-    START_CLEARANCE_M,
-    World,
-    parse_number,
-    parse_side,
-    parse_start,
-    parse_text,
-    read_yaml,
-)
+from .world import START_CLEARANCE_M, World
+from .yaml_fields import parse_number, parse_start, parse_text, read_yaml
 
 __all__ = [
     "MAP_MODES",
@@ -476,7 +470,7 @@ def load_map_yaml(
     if start is None and data.get("start") is not None:
         start = parse_start(data["start"], src)
     if side is None and data.get("side") is not None:
-        side = parse_side(data["side"], src)
+        side = check_side(data["side"], source=src)
     if start is not None:
         try:
             start = as_pose(start)

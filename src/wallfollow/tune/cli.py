@@ -99,7 +99,7 @@ def run_tune_command(args: argparse.Namespace) -> int:
     from ..bench.executors import make_executor
     from ..bench.grid import seed_list
     from ..runs.profiles import get_profile
-    from ..sim.world import load_world
+    from ..sim.world_loader import load_world
     from .study import run_tune
 
     get_profile(args.profile)

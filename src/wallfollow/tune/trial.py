@@ -87,7 +87,8 @@ def run_composed_episode(
     from ..runs.metrics import compute_metrics, json_safe
     from ..sim.lidar import Lidar
     from ..sim.simulation import Simulation
-    from ..sim.world import World, load_world
+    from ..sim.world import World
+    from ..sim.world_loader import load_world
 
     if not isinstance(world, World):
         world = load_world(world)
