@@ -36,6 +36,7 @@ from typing import Any
 from ..errors import ConfigError
 from .engine import BENCH_RANGE_NOISE_SIGMA_M, EpisodeRecord
 from .grid import EpisodeSpec, build_grid, seed_list
+from .options import check_controllers, check_out, check_profiles, check_worlds, fail, run_options
 
 __all__ = [
     "DEFAULT_DURATION_S",
@@ -131,48 +132,6 @@ def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_bench)
     return p
-
-
-# ------------------------------------------------------------------------- checks
-def _check_controllers(names: Sequence[str]) -> None:
-    from ..control.registry import CONTROLLERS
-
-    for name in names:
-        if name not in CONTROLLERS:
-            raise ConfigError(
-                f"unknown controller {name!r}; valid names: {', '.join(CONTROLLERS)}", field="controllers"
-            )
-
-
-def _check_profiles(names: Sequence[str]) -> None:
-    from ..runs.profiles import PROFILES
-
-    for name in names:
-        if name not in PROFILES:
-            raise ConfigError(f"unknown profile {name!r}; valid profiles: {', '.join(PROFILES)}", field="profiles")
-
-
-def _check_worlds(names: Sequence[str], *, remote: bool) -> None:
-    """Load every world once here, so a typo or a broken file stops the bench before
-    it starts. On a remote cluster a path may exist only on the workers, so paths that
-    do not exist here are left for the workers to load."""
-    from ..sim.world_loader import list_worlds, load_world
-
-    builtin = {name for name, _ in list_worlds()}
-    for name in names:
-        if name in builtin:
-            continue
-        if remote and not Path(name).exists():
-            continue
-        load_world(name)
-
-
-def _check_out(out: Path, force: bool, what: str = "bench") -> None:
-    """``out`` must be a folder that is new, empty, or (``force``) holds ``what``'s files."""
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"{out} exists and is not a directory", field="out")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise ConfigError(f"{out} already exists and is not empty; pass --force to replace its {what} files", field="out")
 
 
 # ------------------------------------------------------------------------- running
@@ -272,42 +231,7 @@ def _command_line(args: argparse.Namespace, worlds: Sequence[str], controllers: 
 
     parts = ["wallfollow", "bench", "--worlds", *worlds, "--controllers", *controllers, "--profiles", *profiles]
     parts += ["--seeds", str(args.seeds), "--duration-s", f"{args.duration_s:g}"]
-    return shlex.join(parts + _run_options(args))
-
-
-def _run_options(args: argparse.Namespace) -> list[str]:
-    """The options bench and stress share at the end of their command lines: range
-    noise and executor when given, and the output folder."""
-    parts: list[str] = []
-    if args.range_noise_m is not None:
-        parts += ["--range-noise-m", f"{args.range_noise_m:g}"]
-    if args.scheduler is not None:
-        parts += ["--scheduler", args.scheduler]
-    if args.jobs is not None:
-        parts += ["--jobs", str(args.jobs)]
-    return parts + ["--out", str(args.out)]
-
-
-#: Settings fields as the command line spells them, for error messages.
-_OPTION_OF_FIELD = {
-    "worlds": "--worlds",
-    "controllers": "--controllers",
-    "profiles": "--profiles",
-    "seeds": "--seeds",
-    "duration_s": "--duration-s",
-    "range_noise_sigma_m": "--range-noise-m",
-    "jobs": "--jobs",
-    "scheduler": "--scheduler",
-    "out": "--out",
-}
-
-
-def _fail(err: ConfigError | str) -> int:
-    """One line on stderr (the same form as ``wallfollow.cli.main``), status 2."""
-    if isinstance(err, ConfigError) and err.field in _OPTION_OF_FIELD:
-        err = ConfigError(err.message, source=err.source, field=_OPTION_OF_FIELD[err.field])
-    print(f"wallfollow: error: {' '.join(str(err).split())}", file=sys.stderr)
-    return 2
+    return shlex.join(parts + run_options(args))
 
 
 def run_bench(args: argparse.Namespace) -> int:
@@ -318,8 +242,8 @@ def run_bench(args: argparse.Namespace) -> int:
         controllers = list(args.controllers or controller_names())
         profiles = list(args.profiles or DEFAULT_PROFILES)
         remote = args.scheduler is not None and args.scheduler != "local"
-        _check_controllers(controllers)
-        _check_profiles(profiles)
+        check_controllers(controllers)
+        check_profiles(profiles)
         if args.worlds:
             worlds = list(args.worlds)
         else:
@@ -327,7 +251,7 @@ def run_bench(args: argparse.Namespace) -> int:
 
             worlds = [name for name, _ in list_worlds()]
         out = Path(args.out)
-        _check_out(out, args.force)
+        check_out(out, args.force)
         specs = build_grid(
             worlds,
             controllers,
@@ -336,12 +260,12 @@ def run_bench(args: argparse.Namespace) -> int:
             duration_s=args.duration_s,
             range_noise_sigma_m=args.range_noise_m,
         )
-        _check_worlds(worlds, remote=remote)
+        check_worlds(worlds, remote=remote)
         from .executors import make_executor
 
         executor = make_executor(jobs=args.jobs, scheduler=args.scheduler)
     except ConfigError as err:
-        return _fail(err)
+        return fail(err)
 
     noise = "bench default" if args.range_noise_m is None else f"{args.range_noise_m:g} m"
     settings = {
@@ -388,7 +312,7 @@ def run_bench(args: argparse.Namespace) -> int:
     try:
         _write_outputs(out, records, settings, run_info)
     except OSError as err:
-        return _fail(f"could not write to {out}: {err}")
+        return fail(f"could not write to {out}: {err}")
 
     from .report import print_summary, summary_console
 

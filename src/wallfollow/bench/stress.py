@@ -44,6 +44,15 @@ from typing import Any
 from ..errors import ConfigError
 from .engine import EpisodeOutcome, EpisodeRecord, bench_profile, run_spec_with, warm_up
 from .grid import EpisodeSpec, seed_list
+from .options import (
+    OPTION_OF_FIELD,
+    check_controllers,
+    check_out,
+    check_profiles,
+    check_worlds,
+    fail,
+    run_options,
+)
 
 __all__ = [
     "DEFAULT_CONTROLLERS",
@@ -318,27 +327,23 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
     return p
 
 
-def _fail(err: ConfigError | str) -> int:
-    """One line on stderr naming our option (``bench.cli``'s form), status 2."""
-    from .cli import _OPTION_OF_FIELD as BENCH_OPTIONS
-    from .cli import _fail as one_line
+#: Settings fields as the stress command line spells them, for error messages.
+_OPTION_OF_FIELD: dict[str, str] = {**OPTION_OF_FIELD, "controllers": "--controller", "worlds": "--world",
+                            "profiles": "--profile", "fault": "--fault", "levels": "--levels"}  # fmt: skip
 
-    options = {**BENCH_OPTIONS, "controllers": "--controller", "worlds": "--world", "profiles": "--profile",
-               "fault": "--fault", "levels": "--levels"}  # fmt: skip
-    if isinstance(err, ConfigError) and err.field in options:
-        err = ConfigError(err.message, source=err.source, field=options[err.field])
-    return one_line(err)
+
+def _fail(err: ConfigError | str) -> int:
+    """One line on stderr naming our option (``bench``'s form), status 2."""
+    return fail(err, _OPTION_OF_FIELD)
 
 
 def _command_line(args: argparse.Namespace, controllers: Sequence[str], levels: Sequence[float]) -> str:
     import shlex
 
-    from .cli import _run_options
-
     parts = ["wallfollow", "stress", "--controller", *controllers, "--world", args.world, "--profile", args.profile,
              "--fault", args.fault, "--levels", *(f"{v:g}" for v in levels), "--seeds", str(args.seeds),
              "--duration-s", f"{args.duration_s:g}"]
-    return shlex.join(parts + _run_options(args))
+    return shlex.join(parts + run_options(args))
 
 
 def _run(specs: Sequence[StressSpec], executor: Any, *, show_progress: bool) -> list[EpisodeRecord]:
@@ -374,14 +379,12 @@ def run_stress(args: argparse.Namespace) -> int:
     from ..sim.faults import FAULT_KINDS
 
     try:
-        from .cli import _check_controllers, _check_out, _check_profiles, _check_worlds
-
         controllers = list(args.controller or DEFAULT_CONTROLLERS)
-        _check_controllers(controllers)
-        _check_profiles([args.profile])
+        check_controllers(controllers)
+        check_profiles([args.profile])
         levels = list(args.levels if args.levels is not None else FAULT_KINDS[args.fault].default_levels)
         out = Path(args.out)
-        _check_out(out, args.force, "stress")
+        check_out(out, args.force, "stress")
         specs = build_stress_grid(
             args.world,
             controllers,
@@ -393,7 +396,7 @@ def run_stress(args: argparse.Namespace) -> int:
             range_noise_sigma_m=args.range_noise_m,
         )
         remote = args.scheduler is not None and args.scheduler != "local"
-        _check_worlds([args.world], remote=remote)
+        check_worlds([args.world], remote=remote)
         from .executors import make_executor
 
         executor = make_executor(jobs=args.jobs, scheduler=args.scheduler)

@@ -1,0 +1,111 @@
+"""What ``wallfollow bench`` and ``wallfollow stress`` share on the command line.
+
+Both commands check their inputs the same way before any episode runs (controllers,
+profiles, worlds, the output folder), end the command line they record in ``run.json``
+with the same options, and report a bad input as one line on stderr naming the option
+the user typed, with exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from ..errors import ConfigError
+
+__all__ = [
+    "OPTION_OF_FIELD",
+    "check_controllers",
+    "check_out",
+    "check_profiles",
+    "check_worlds",
+    "fail",
+    "run_options",
+]
+
+#: Settings fields as the bench command line spells them, for error messages.
+OPTION_OF_FIELD: Mapping[str, str] = {
+    "worlds": "--worlds",
+    "controllers": "--controllers",
+    "profiles": "--profiles",
+    "seeds": "--seeds",
+    "duration_s": "--duration-s",
+    "range_noise_sigma_m": "--range-noise-m",
+    "jobs": "--jobs",
+    "scheduler": "--scheduler",
+    "out": "--out",
+}
+
+
+def check_controllers(names: Sequence[str]) -> None:
+    from ..control.registry import CONTROLLERS
+
+    for name in names:
+        if name not in CONTROLLERS:
+            raise ConfigError(
+                f"unknown controller {name!r}; valid names: {', '.join(CONTROLLERS)}",
+                field="controllers",
+            )
+
+
+def check_profiles(names: Sequence[str]) -> None:
+    from ..runs.profiles import PROFILES
+
+    for name in names:
+        if name not in PROFILES:
+            raise ConfigError(
+                f"unknown profile {name!r}; valid profiles: {', '.join(PROFILES)}", field="profiles"
+            )
+
+
+def check_worlds(names: Sequence[str], *, remote: bool) -> None:
+    """Load every world once here, so a typo or a broken file stops the bench before
+    it starts. On a remote cluster a path may exist only on the workers, so paths that
+    do not exist here are left for the workers to load."""
+    from ..sim.world_loader import list_worlds, load_world
+
+    builtin = {name for name, _ in list_worlds()}
+    for name in names:
+        if name in builtin:
+            continue
+        if remote and not Path(name).exists():
+            continue
+        load_world(name)
+
+
+def check_out(out: Path, force: bool, what: str = "bench") -> None:
+    """``out`` must be a folder that is new, empty, or (``force``) holds ``what``'s files."""
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"{out} exists and is not a directory", field="out")
+    if out.is_dir() and any(out.iterdir()) and not force:
+        raise ConfigError(
+            f"{out} already exists and is not empty; pass --force to replace its {what} files",
+            field="out",
+        )
+
+
+def run_options(args: argparse.Namespace) -> list[str]:
+    """The options bench and stress share at the end of their command lines: range
+    noise and executor when given, and the output folder."""
+    parts: list[str] = []
+    if args.range_noise_m is not None:
+        parts += ["--range-noise-m", f"{args.range_noise_m:g}"]
+    if args.scheduler is not None:
+        parts += ["--scheduler", args.scheduler]
+    if args.jobs is not None:
+        parts += ["--jobs", str(args.jobs)]
+    return parts + ["--out", str(args.out)]
+
+
+def fail(err: ConfigError | str, option_of_field: Mapping[str, str] = OPTION_OF_FIELD) -> int:
+    """One line on stderr (the same form as ``wallfollow.cli.main``), status 2.
+
+    A ``ConfigError`` whose field is a key of ``option_of_field`` names the option
+    instead.
+    """
+    if isinstance(err, ConfigError) and err.field in option_of_field:
+        err = ConfigError(err.message, source=err.source, field=option_of_field[err.field])
+    print(f"wallfollow: error: {' '.join(str(err).split())}", file=sys.stderr)
+    return 2
