@@ -26,7 +26,7 @@ lidar whose beams sit on whole degrees) takes the beam with the larger ``|angle|
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -271,10 +271,6 @@ class LaserScan:
         else:
             i = lo if frac < 0.5 else lo + 1
         return self._wrap_index(i)
-
-    def beam_indices(self, angles_rad: Iterable[float]) -> tuple[int | None, ...]:
-        """``beam_index`` for each angle (controllers cache this per ``metadata_key``)."""
-        return tuple(self.beam_index(a) for a in angles_rad)
 
     def beam_angle_rad(self, index: int) -> float:
         """Angle of beam ``index`` wrapped into ``[-pi, pi)``."""
