@@ -55,9 +55,9 @@ from wallfollow.sim.lidar import (
     Lidar,
     LidarParams,
     cast_ranges_batch,
-    cast_ranges_reference,
     scan_ranges,
 )
+from wallfollow.sim.lidar_reference import cast_ranges_reference
 from wallfollow.sim.world import World
 from wallfollow.sim.world_loader import load_world
 

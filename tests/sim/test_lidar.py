@@ -27,14 +27,13 @@ from wallfollow.sim.lidar import (
     cast_ranges,
     cast_ranges_batch,
     cast_ranges_dirs,
-    cast_ranges_reference,
     finish_ranges,
     finish_ranges_noisy,
-    finish_ranges_reference,
     scan_ranges,
     sensor_origin,
     world_arrays,
 )
+from wallfollow.sim.lidar_reference import cast_ranges_reference, finish_ranges_reference
 from wallfollow.sim.pose import Pose
 from wallfollow.sim.world import World
 

@@ -27,7 +27,7 @@ scan the generator advances by exactly ``num_beams`` standard normals (when
 whatever the scene, so a change in the world never shifts the noise of later scans.
 Numba's ``Generator`` methods draw the same numbers as numpy's for the same bit-generator
 state (the tests check PCG64, Philox and SFC64), so the compiled noise step and
-``finish_ranges_reference`` agree bit for bit.
+``lidar_reference.finish_ranges_reference`` agree bit for bit.
 
 The geometry is exact: ray-vs-segment and ray-vs-circle intersection in closed form,
 walls of zero thickness, circles solid. Measure-zero cases are decided with tolerances
@@ -52,8 +52,9 @@ or circle farther than ``range_max_m`` from the sensor, and for the rest tests o
 beams inside the angular interval the obstacle subtends (beams are uniformly spaced, so
 that interval maps straight to a range of beam indices; it is padded by one beam and
 wraps around the -pi/+pi seam and the end of a full-circle scan). The inner loop is
-branch-free, so LLVM vectorises it. See ``docs/lidar.md`` for the measured rates. ``cast_ranges_reference`` is the independent numpy caster
-(beams x segments, world frame) that the tests check the kernel against.
+branch-free, so LLVM vectorises it. See ``docs/lidar.md`` for the measured rates.
+``wallfollow.sim.lidar_reference`` holds the independent numpy caster (beams x segments,
+world frame) that the tests check the kernel against.
 """
 
 from __future__ import annotations
@@ -74,6 +75,9 @@ from .pose import Pose, as_pose
 from .world import World
 
 __all__ = [
+    "EPS_TANGENT",
+    "EPS_T_M",
+    "MIN_LENGTH_M",
     "NO_RETURN_CHOICES",
     "TOO_CLOSE_CHOICES",
     "Lidar",
@@ -82,10 +86,8 @@ __all__ = [
     "cast_ranges",
     "cast_ranges_batch",
     "cast_ranges_dirs",
-    "cast_ranges_reference",
     "finish_ranges",
     "finish_ranges_noisy",
-    "finish_ranges_reference",
     "scan_ranges",
     "sensor_origin",
     "world_arrays",
@@ -95,13 +97,17 @@ NO_RETURN_CHOICES = ("inf", "range_max")
 TOO_CLOSE_CHOICES = ("-inf", "no_return")
 
 _TWO_PI = 2.0 * math.pi
-# Tolerances of the measure-zero cases (see the module docstring). They are far below
-# any physical scale and far above the rounding of world coordinates of ~1e3 m.
-# _EPS_T_M: an end point this close (metres) to a beam's line is on it, and a hit this
-# far behind the origin is a hit at 0.
-_EPS_T_M = 1e-9
-_EPS_TANGENT = 1e-12  # relative slack of r^2 - p^2 at a circle's tangent
-_MIN_LENGTH_M = 1e-12  # a shorter segment is a point: nothing to hit
+# Tolerances of the measure-zero cases (see the module docstring), public because the
+# numpy reference caster (``lidar_reference``) decides the same cases with the same
+# numbers. They are far below any physical scale and far above the rounding of world
+# coordinates of ~1e3 m.
+#: An end point this close (metres) to a beam's line is on it, and a hit this far
+#: behind the origin is a hit at 0.
+EPS_T_M = 1e-9
+#: Relative slack of r^2 - p^2 at a circle's tangent.
+EPS_TANGENT = 1e-12
+#: A shorter segment (metres) is a point: nothing to hit.
+MIN_LENGTH_M = 1e-12
 # A segment subtending more than pi minus this (the origin almost on it) is tested
 # against every beam instead of an interval; so is a circle seen from closer than
 # r / (1 - this). It is far above twice the error of _fast_atan2.
@@ -473,7 +479,7 @@ def _segment_beams(
     With ``d`` the beam's unit vector, ``s = d x p`` is the signed distance of a point
     ``p`` from the beam's line and ``t = d . p`` its position along the beam. The beam
     meets the segment where ``s`` changes sign, at ``t_a + w (t_b - t_a)`` with
-    ``w = s_a / (s_a - s_b)``. An end point within ``_EPS_T_M`` of the line counts as
+    ``w = s_a / (s_a - s_b)``. An end point within ``EPS_T_M`` of the line counts as
     on it, and a segment lying within that band along the line is met at its nearer
     end (or at 0 from inside): decided on distances, which rotating or translating the
     scene changes only by rounding, rather than on the ill-conditioned segment
@@ -492,10 +498,10 @@ def _segment_beams(
         tb = c * bx + s * by
         w = min(1.0, max(0.0, sa / (sa - sb)))
         t_cross = ta + w * (tb - ta)
-        along = (abs(sa) <= _EPS_T_M) & (abs(sb) <= _EPS_T_M)
-        meets = (min(sa, sb) <= _EPS_T_M) & (max(sa, sb) >= -_EPS_T_M)
+        along = (abs(sa) <= EPS_T_M) & (abs(sb) <= EPS_T_M)
+        meets = (min(sa, sb) <= EPS_T_M) & (max(sa, sb) >= -EPS_T_M)
         t = min(ta, tb) if along else t_cross
-        ahead = (max(ta, tb) if along else t_cross) >= -_EPS_T_M
+        ahead = (max(ta, tb) if along else t_cross) >= -EPS_T_M
         best[k] = min(best[k], max(t, 0.0) if meets & ahead else math.inf)
 
 
@@ -513,7 +519,7 @@ def _circle_beams(
     """Lower ``out[lo..hi]`` to the hits of those beams on the circle of centre ``q``
     (sensor frame) and radius ``r``, the sensor not inside it."""
     r2 = r * r
-    slack = _EPS_TANGENT * r2
+    slack = EPS_TANGENT * r2
     cs = beam_cos[lo : hi + 1]
     sn = beam_sin[lo : hi + 1]
     best = out[lo : hi + 1]
@@ -524,7 +530,7 @@ def _circle_beams(
         perp = qx * s - qy * c  # the centre's signed distance from the ray's line
         h2 = r2 - perp * perp
         t = along - math.sqrt(max(h2, 0.0))
-        ok = (h2 >= -slack) & (t >= -_EPS_T_M)
+        ok = (h2 >= -slack) & (t >= -EPS_T_M)
         best[k] = min(best[k], max(t, 0.0) if ok else math.inf)
 
 
@@ -575,7 +581,7 @@ def cast_ranges_dirs(
         ex = bx - ax
         ey = by - ay
         len2 = ex * ex + ey * ey
-        if len2 <= _MIN_LENGTH_M * _MIN_LENGTH_M:
+        if len2 <= MIN_LENGTH_M * MIN_LENGTH_M:
             continue  # a point has no extent to hit
         tp = min(1.0, max(0.0, -(ax * ex + ay * ey) / len2))
         px = ax + tp * ex
@@ -583,7 +589,7 @@ def cast_ranges_dirs(
         near2 = px * px + py * py
         if near2 > rmax2:
             continue  # even its nearest point is out of range
-        if near2 <= 16.0 * _EPS_T_M * _EPS_T_M:
+        if near2 <= 16.0 * EPS_T_M * EPS_T_M:
             # The origin (all but) touches the segment: every beam may hit it (at 0).
             _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
             continue
@@ -600,9 +606,9 @@ def cast_ranges_dirs(
             _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
             continue
         start = phi_a if delta >= 0.0 else phi_b
-        # A beam passing within _EPS_T_M of the segment meets it: from nearby that
+        # A beam passing within EPS_T_M of the segment meets it: from nearby that
         # widens the interval by up to asin(eps / near) <= 2 eps / near.
-        pad = inc_abs + _WINDOW_PAD_RAD + 2.0 * _EPS_T_M / math.sqrt(near2)
+        pad = inc_abs + _WINDOW_PAD_RAD + 2.0 * EPS_T_M / math.sqrt(near2)
         k_lo, k_hi, turn = _index_window(start, abs(delta), angle_min_rad, inc_abs, forward, pad)
         # The window may run past the seam of the scan: test it one turn on either side.
         for m in range(-1, 2):
@@ -620,7 +626,7 @@ def cast_ranges_dirs(
         dist = math.sqrt(qx * qx + qy * qy)
         if dist - r > range_max_m:
             continue
-        if dist < r - _EPS_T_M:
+        if dist < r - EPS_T_M:
             # Inside a solid disc: it blocks every beam at once.
             for k in range(n):
                 out[k] = 0.0
@@ -821,90 +827,6 @@ def scan_ranges(
         rng,
         out,
     )
-
-
-# ====================================================================== numpy reference
-def cast_ranges_reference(
-    segments: npt.ArrayLike,
-    circles: npt.ArrayLike | None,
-    ox_m: float,
-    oy_m: float,
-    yaw_rad: float,
-    angle_min_rad: float,
-    angle_increment_rad: float,
-    num_beams: int,
-    range_max_m: float,
-) -> npt.NDArray[np.float64]:
-    """The plain numpy caster: every beam against every segment and circle, in the world
-    frame, no culling. Same semantics as ``cast_ranges_dirs`` (including the
-    tolerances of the measure-zero cases); returns the ``(num_beams,)`` true ranges,
-    ``inf`` where nothing is hit within ``range_max_m``."""
-    seg = np.asarray(segments, dtype=np.float64).reshape(-1, 4)
-    circ = (
-        _EMPTY_CIRCLES if circles is None else np.asarray(circles, dtype=np.float64).reshape(-1, 3)
-    )
-    angles = yaw_rad + angle_min_rad + angle_increment_rad * np.arange(num_beams)
-    dx = np.cos(angles)[None, :]  # (1, n)
-    dy = np.sin(angles)[None, :]
-    best = np.full(num_beams, np.inf)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        if seg.shape[0]:
-            x0 = (seg[:, 0] - ox_m)[:, None]  # (M, 1), world frame about the origin
-            y0 = (seg[:, 1] - oy_m)[:, None]
-            x1 = (seg[:, 2] - ox_m)[:, None]
-            y1 = (seg[:, 3] - oy_m)[:, None]
-            s0 = dx * y0 - dy * x0  # (M, n) signed distances of the ends from each beam
-            s1 = dx * y1 - dy * x1
-            t0 = dx * x0 + dy * y0  # and their positions along it
-            t1 = dx * x1 + dy * y1
-            w = np.clip(s0 / (s0 - s1), 0.0, 1.0)
-            t_cross = t0 + w * (t1 - t0)
-            along = (np.abs(s0) <= _EPS_T_M) & (np.abs(s1) <= _EPS_T_M)
-            meets = (np.minimum(s0, s1) <= _EPS_T_M) & (np.maximum(s0, s1) >= -_EPS_T_M)
-            t = np.where(along, np.minimum(t0, t1), t_cross)
-            ahead = np.where(along, np.maximum(t0, t1), t_cross) >= -_EPS_T_M
-            length = np.hypot(x1 - x0, y1 - y0)
-            hit = meets & ahead & (length > _MIN_LENGTH_M)
-            best = np.minimum(best, np.where(hit, np.maximum(t, 0.0), np.inf).min(axis=0))
-        if circ.shape[0]:
-            qx = (circ[:, 0] - ox_m)[:, None]
-            qy = (circ[:, 1] - oy_m)[:, None]
-            r = circ[:, 2][:, None]
-            along = qx * dx + qy * dy
-            perp = qx * dy - qy * dx
-            h2 = r * r - perp * perp
-            t = along - np.sqrt(np.maximum(h2, 0.0))
-            hit = (h2 >= -_EPS_TANGENT * r * r) & (t >= -_EPS_T_M) & (r > 0.0)
-            t = np.where(hit, np.maximum(t, 0.0), np.inf)
-            inside = (np.hypot(qx, qy) < r - _EPS_T_M) & (r > 0.0)
-            t = np.where(inside, 0.0, t)
-            best = np.minimum(best, t.min(axis=0))
-    return np.where(best <= range_max_m, best, np.inf)
-
-
-def finish_ranges_reference(
-    true_m: npt.ArrayLike,
-    params: LidarParams,
-    rng: np.random.Generator | None = None,
-) -> npt.NDArray[np.float64]:
-    """Numpy version of ``finish_ranges_noisy`` (vectorised draws in the same order)."""
-    r = np.asarray(true_m, dtype=np.float64)
-    hit = (r >= params.range_min_m) & (r <= params.range_max_m)
-    out = np.where(
-        r > params.range_max_m,
-        params.no_return_value,
-        np.where(r < params.range_min_m, params.too_close_value, r),
-    )
-    if params.is_noisy and rng is None:
-        raise ValueError("this lidar is noisy (noise_sigma_m or dropout_prob > 0): pass an rng")
-    if params.noise_sigma_m > 0.0:
-        z = rng.standard_normal(r.size)  # type: ignore[union-attr]
-        noisy = np.clip(r + params.noise_sigma_m * z, params.range_min_m, params.range_max_m)
-        out = np.where(hit, noisy, out)
-    if params.dropout_prob > 0.0:
-        u = rng.random(r.size)  # type: ignore[union-attr]
-        out = np.where(u < params.dropout_prob, params.no_return_value, out)
-    return out
 
 
 # ====================================================================== the sensor
