@@ -1,6 +1,6 @@
 """The ROS 2 node's thin rclpy layer, and what both nodes promise without ROS.
 
-The node's decisions are tested in ``test_ros_common.py``. Here: importing the nodes
+The node's decisions are tested in ``test_node_logic.py`` and ``test_ros_params.py``. Here: importing the nodes
 imports no ROS, running them without ROS fails with one clear line, and (wherever rclpy
 imports) the real rclpy node turns scans into twists, zeroes them when the scans stop,
 and sends a zero on shutdown.
@@ -30,7 +30,7 @@ def _run(code: str) -> subprocess.CompletedProcess[str]:
 
 def test_importing_the_nodes_imports_no_ros() -> None:
     out = _run(
-        "import sys, wallfollow, wallfollow.ros1, wallfollow.ros2, wallfollow.adapters.ros_common\n"
+        "import sys, wallfollow, wallfollow.ros1, wallfollow.ros2, wallfollow.adapters.node_logic\n"
         "bad = sorted(m for m in sys.modules if m.split('.')[0] in "
         "('rospy', 'rclpy', 'genpy', 'rosgraph', 'sensor_msgs', 'geometry_msgs'))\n"
         "print(bad)"
@@ -103,7 +103,7 @@ ROS2_PYTHON = _ros2_python()
     ROS2_PYTHON is None,
     reason="no Python here imports rclpy (it is not in the dev venv): source a ROS 2 install, or run "
     "scripts/install-ros2-pip.sh to get PyPI's ros-* wheels in .venv/ros2; the node's logic is "
-    "covered by test_ros_common.py either way",
+    "covered by test_node_logic.py either way",
 )
 def test_rclpy_node_follows_zeroes_on_timeout_and_on_shutdown(tmp_path: Path) -> None:
     env = dict(os.environ, ROS_LOG_DIR=str(tmp_path / "log"), ROS_HOME=str(tmp_path), **LOCALHOST_ENV)

@@ -18,7 +18,7 @@ import math
 import numpy as np
 import pytest
 
-from wallfollow.adapters.ros_common import SafetyGate
+from wallfollow.adapters.safety import SafetyGate
 from wallfollow.control.dvw import DVWController
 from wallfollow.control.protocol import Command
 from wallfollow.runs.profiles import paper_robot

@@ -4,9 +4,12 @@ Every adapter is a thin module with its own optional dependency, imported only w
 import that module, so ``import wallfollow`` and ``import wallfollow.adapters`` need numpy
 only:
 
-* ``wallfollow.adapters.ros_common``: ROS-free message conversion, the mapping between
-  ROS parameters and ``DVWParams``, and the safety logic (scan watchdog, command
-  sanitising) that both ROS nodes share; it carries the unit tests;
+* what both ROS nodes share, free of ROS and unit-tested without it:
+  ``wallfollow.adapters.ros_params`` (ROS parameters <-> ``DVWParams`` and
+  ``NodeParams``), ``.safety`` (the ``SafetyGate``: scan watchdog, stamp and metadata
+  checks, command sanitising), ``.diagnostics`` (throttled events, ``/diagnostics``) and
+  ``.node_logic`` (``NodeLogic``: what to publish when, and the message building); the
+  markers of the virtual wall are ``wallfollow.runs.markers``, shared with the recorder;
 * ``wallfollow.adapters.ros1``: the rospy node (``python -m wallfollow.ros1``);
 * ``wallfollow.adapters.ros2``: the rclpy node (``python -m wallfollow.ros2``);
 * ``wallfollow.adapters.irsim``: the controller inside the IR-SIM simulator (``irsim``

@@ -15,7 +15,7 @@ read once at start; an unknown name or a bad value stops the node with one line 
 the parameter (exit status 2).
 
 The decisions (watchdog, stamp and metadata checks, sanitising, what to publish when)
-are ``wallfollow.adapters.ros_common.NodeLogic`` and its ``SafetyGate``; this module
+are ``wallfollow.adapters.node_logic.NodeLogic`` and its ``SafetyGate``; this module
 only turns them into rospy publishers and messages. rospy runs the scan callback and the
 timer in different threads; ``NodeLogic`` serialises them and publishes nothing after
 the shutdown zero.
@@ -31,14 +31,10 @@ import sys
 from collections.abc import Sequence
 
 from ..errors import ConfigError
-from .ros_common import (
-    DIAGNOSTIC_NAME,
-    Level,
-    MessageSink,
-    NodeParams,
-    build_node_logic,
-    import_ros_messages,
-)
+from .diagnostics import DIAGNOSTIC_NAME
+from .node_logic import MessageSink, build_node_logic, import_ros_messages
+from .ros_params import NodeParams
+from .safety import Level
 
 __all__ = ["DIAGNOSTIC_NAME", "NODE_NAME", "main"]
 

@@ -21,8 +21,9 @@ node's own (``scan_timeout_s``, ...). The node declares every parameter with its
 default, so ``ros2 param list`` shows them; values are read once at start, and an unknown
 name or a bad value stops the node with one line naming it (exit status 2).
 
-Decisions live in ``wallfollow.adapters.ros_common`` (``NodeLogic``, ``SafetyGate``),
-shared with the ROS 1 node and unit-tested there; this module only wires rclpy to it.
+Decisions live in ``wallfollow.adapters.node_logic`` (``NodeLogic``) and
+``wallfollow.adapters.safety`` (``SafetyGate``), shared with the ROS 1 node and
+unit-tested there; this module only wires rclpy to it.
 Shutdown: rclpy's own SIGINT handler would invalidate the context before the node could
 publish its final zero twist, so the node installs its own SIGINT/SIGTERM handler, spins
 until it fires, publishes the zero, and only then shuts rclpy down.
@@ -38,16 +39,10 @@ from collections.abc import Sequence
 from typing import Any
 
 from ..errors import ConfigError
-from .ros_common import (
-    DIAGNOSTIC_NAME,
-    Level,
-    MessageSink,
-    NodeLogic,
-    NodeParams,
-    build_node_logic,
-    import_ros_messages,
-    ros_params_to_declare,
-)
+from .diagnostics import DIAGNOSTIC_NAME
+from .node_logic import MessageSink, NodeLogic, build_node_logic, import_ros_messages
+from .ros_params import NodeParams, ros_params_to_declare
+from .safety import Level
 
 __all__ = ["DIAGNOSTIC_NAME", "NODE_NAME", "create_node", "main", "parameter_values"]
 

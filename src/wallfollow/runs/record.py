@@ -23,7 +23,7 @@ topic              type                            what
                    Marker``                        wall (eq. 4, ``LINE_STRIP``), its
                                                    points and ``d``: the same three
                                                    markers the ROS nodes publish
-                                                   (``adapters.ros_common.wall_markers``);
+                                                   (``runs.markers.wall_markers``);
                                                    ``DELETE`` when there is no wall
 ``/world``         ``visualization_msgs/msg/       the world's walls (``LINE_LIST``,
                    Marker``                        circles as 32-gons), once
@@ -42,8 +42,8 @@ from typing import Any
 
 import numpy as np
 
-from ..adapters.ros_common import MarkerSpec, fill_marker, wall_markers
 from ..errors import ConfigError
+from .markers import MarkerSpec, fill_marker, wall_markers
 
 __all__ = ["TOPICS", "TYPE_STORE", "type_store", "write_bag"]
 
@@ -173,7 +173,7 @@ class _Msgs:
         )
 
     def from_spec(self, t_s: float, frame: str, spec: Any) -> Any:
-        """A Marker with the content of a ``ros_common.MarkerSpec``."""
+        """A Marker with the content of a ``markers.MarkerSpec``."""
         return fill_marker(
             self.blank_marker(t_s, frame), spec, header=self.header(t_s, frame),
             point_factory=lambda: self.point(0.0, 0.0),
