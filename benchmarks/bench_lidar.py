@@ -55,10 +55,11 @@ from wallfollow.sim.lidar import (
     Lidar,
     LidarParams,
     cast_ranges_batch,
-    cast_ranges_reference,
     scan_ranges,
 )
-from wallfollow.sim.world import World, load_world
+from wallfollow.sim.lidar_reference import cast_ranges_reference
+from wallfollow.sim.world import World
+from wallfollow.sim.world_loader import load_world
 
 TARGET_50 = 100_000.0
 TARGET_1000 = 5_000.0

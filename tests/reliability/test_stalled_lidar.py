@@ -18,14 +18,14 @@ import math
 import numpy as np
 import pytest
 
-from wallfollow.adapters.ros_common import SafetyGate
+from wallfollow.adapters.safety import SafetyGate
 from wallfollow.control.dvw import DVWController
 from wallfollow.control.protocol import Command
 from wallfollow.runs.profiles import paper_robot
 from wallfollow.sim.faults import StaleScans
 from wallfollow.sim.lidar import Lidar
 from wallfollow.sim.simulation import Simulation
-from wallfollow.sim.world import load_world
+from wallfollow.sim.world_loader import load_world
 
 TIMEOUT_S = 0.5
 

@@ -27,14 +27,13 @@ from wallfollow.sim.lidar import (
     cast_ranges,
     cast_ranges_batch,
     cast_ranges_dirs,
-    cast_ranges_reference,
     finish_ranges,
     finish_ranges_noisy,
-    finish_ranges_reference,
     scan_ranges,
     sensor_origin,
     world_arrays,
 )
+from wallfollow.sim.lidar_reference import cast_ranges_reference, finish_ranges_reference
 from wallfollow.sim.pose import Pose
 from wallfollow.sim.world import World
 
@@ -714,7 +713,7 @@ def _golden() -> dict:
 
 
 def test_golden_world_is_the_current_scene1() -> None:
-    from wallfollow.sim.world import load_world
+    from wallfollow.sim.world_loader import load_world
 
     data = _golden()
     w = load_world(data["world"])
