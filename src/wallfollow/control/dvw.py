@@ -341,6 +341,7 @@ class DVWController:
     ``Command.mode`` is ``"follow"``, ``"stop-turn"``, ``"hold"`` (``Command.wall`` is
     then the held wall), ``"search"`` or ``"no-wall"`` (``Command.wall`` is None).
     """
+    mode_names = core.MODE_NAMES
 
     def __init__(self, params: DVWParams | None = None, strategies: Any = None, *, dt_s: float = 0.1) -> None:
         """``strategies``: a ``control.strategies.Strategies`` (default the paper's,

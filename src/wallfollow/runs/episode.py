@@ -94,6 +94,11 @@ class ObservedController:
         self.commands: list[Any] = []
         self.steps = 0
 
+    @property
+    def mode_names(self) -> Any:
+        """The wrapped controller's ``mode_names`` (None when it declares none)."""
+        return getattr(self.inner, "mode_names", None)
+
     def reset(self) -> None:
         self.inner.reset()
         self.scans.clear()
