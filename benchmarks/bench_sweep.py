@@ -35,8 +35,8 @@ from collections.abc import Callable
 import numpy as np
 
 from wallfollow.control.dvw import DVWController, DVWParams
+from wallfollow.runs.compiled import FastEpisode, compiled_episode, run_fast, run_fast_many
 from wallfollow.runs.profiles import get_profile
-from wallfollow.sim.fast import FastEpisode, compiled_episode, run_fast, run_fast_many
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.robot import RobotParams
 from wallfollow.sim.simulation import Simulation

@@ -3,19 +3,18 @@
 import wallfollow.sim as sim
 
 PROMISED = {
-    "FastEpisode",
     "Lidar",
     "LidarParams",
     "Pose",
     "RobotParams",
     "Simulation",
+    "StepResult",
+    "Stepper",
     "Trace",
     "World",
     "as_pose",
     "list_worlds",
     "load_world",
-    "run_fast",
-    "run_fast_many",
 }
 
 

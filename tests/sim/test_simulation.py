@@ -1,4 +1,4 @@
-"""The simulation loop: timing, scan reuse, delay, collisions, laps, ground truth, Trace I/O."""
+"""The simulation loop and its stepper: timing, scan reuse, delay, collisions, laps, ground truth, Trace I/O."""
 
 from __future__ import annotations
 
@@ -14,8 +14,10 @@ from wallfollow.control.dvw import DVWController, DVWParams
 from wallfollow.control.protocol import Command
 from wallfollow.errors import ConfigError
 from wallfollow.sim.lidar import Lidar, LidarParams
+from wallfollow.sim.pose import Pose
 from wallfollow.sim.robot import CONTACT_TOL_M, RobotParams
-from wallfollow.sim.simulation import TRACE_COLUMNS, Simulation, Trace, num_steps, scan_index_at
+from wallfollow.sim.simulation import TRACE_COLUMNS, Simulation, Trace, world_arrays
+from wallfollow.sim.stepper import Stepper, num_steps, scan_index_at
 from wallfollow.sim.world import World, load_world
 
 # A 40 m corridor, 2 m wide, closed at both ends (walls at y = 0 and y = 2, x = 0 and x = 40).
@@ -382,22 +384,127 @@ def test_trace_rejects_ragged_columns():
         Trace(**cols, **{k: getattr(tr, k) for k in ("mode_names", "collisions", "end_reason", "lap_time_s", "final_pose", "dt_s", "side", "start")})
 
 
-def test_mode_names_come_through_a_wrapping_controller():
-    class Wrapper:
-        def __init__(self, inner):
-            self.inner = inner
-
-        def reset(self):
-            self.inner.reset()
-
-        def compute_command(self, scan):
-            return self.inner.compute_command(scan)
+def test_mode_names_come_through_the_episode_wrapper():
+    from wallfollow.runs.episode import ObservedController
 
     world = load_world("scene1")
     tr = Simulation(
-        world, RobotParams(), Lidar(), Wrapper(DVWController()), rng=np.random.default_rng(0)
+        world, RobotParams(), Lidar(), ObservedController(DVWController()), rng=np.random.default_rng(0)
     ).run(1.0)
-    assert tr.mode_names[:5] == ("follow", "stop-turn", "hold", "search", "no-wall")
+    assert tr.mode_names == ("follow", "stop-turn", "hold", "search", "no-wall")
+    assert ObservedController(Scripted(lambda k: (0.5, 0.0))).mode_names is None
+
+
+def test_declared_mode_names_come_first_then_modes_in_the_order_met():
+    modes = ["b", "c", "a", "d", "c"]
+
+    class Declared(Scripted):
+        mode_names = ("a", "b")
+
+        def compute_command(self, scan):
+            self.mode = modes[self.k]
+            return super().compute_command(scan)
+
+    tr = sim(controller=Declared(lambda k: (0.5, 0.0))).run(0.5)
+    assert tr.mode_names == ("a", "b", "c", "d")
+    assert list(tr.mode_name) == modes
+    undeclared = Scripted(lambda k: (0.5, 0.0), mode="z")
+    assert sim(controller=undeclared).run(0.2).mode_names == ("z",)
+
+
+# ---------------------------------------------------------------------- the stepper
+def _stepper(world=CORRIDOR, robot=None, dt_s=0.1, scan_period_s=0.1) -> Stepper:
+    seg, circ = world_arrays(world)
+    return Stepper(seg, circ, robot or RobotParams(), dt_s=dt_s, scan_period_s=scan_period_s, side_sign=-1.0)
+
+
+def test_a_loop_over_the_stepper_is_the_simulation():
+    # What a front end with its own loop does: the same rows, collisions, end pose and rng.
+    def cmds(k):
+        return 0.6, 1.5 * math.sin(0.2 * k)
+
+    s = sim(robot=NOISY_ROBOT, lidar=NOISY_LIDAR, controller=Scripted(cmds), scan_period_s=1 / 5.5,
+            stop_on_collision=False, seed=2)  # fmt: skip
+    tr = s.run(20.0)
+    assert tr.collisions  # the run touches the corridor's walls
+    st = _stepper(robot=NOISY_ROBOT, scan_period_s=1 / 5.5)
+    rng = np.random.default_rng(2)
+    lidar = Lidar(NOISY_LIDAR)
+    lidar.scan(CORRIDOR, CORRIDOR.start, rng, stamp_s=0.0)
+    st.reset(Pose(*CORRIDOR.start), rng)
+    for k in range(len(tr)):
+        assert (st.k, st.t_s) == (k, tr.t_s[k])
+        assert (*st.pose, st.s_m) == (tr.x_m[k], tr.y_m[k], tr.yaw_rad[k], tr.s_m[k])
+        assert (st.true_wall_dist_m, st.clearance_m) == (tr.true_wall_dist_m[k], tr.clearance_m[k])
+        r = st.step(*cmds(k))
+        assert (r.v_mps, r.w_radps) == (tr.v_mps[k], tr.w_radps[k])
+        assert (r.pose, r.s_m, r.clearance_m) == (st.pose, st.s_m, st.clearance_m)
+        if r.scan_due and k + 1 < len(tr):
+            lidar.scan(CORRIDOR, r.scan_pose, rng, stamp_s=r.scan_stamp_s)
+    assert st.collisions == tr.collisions and st.pose == tr.final_pose
+    assert rng.bit_generator.state == s.rng.bit_generator.state
+
+
+def test_the_stepper_reports_which_scan_is_due_and_where():
+    st = _stepper(scan_period_s=1 / 5.5)
+    st.reset(Pose(2.0, 0.5, 0.0), np.random.default_rng(0))
+    stamps = []
+    for _ in range(11):
+        r = st.step(1.0, 0.0)
+        if r.scan_due:
+            stamps.append(r.scan_stamp_s)
+            # Straight at 1 m/s: the scan pose is the pose at the scan's time.
+            assert r.scan_pose.x == pytest.approx(2.0 + r.scan_stamp_s, abs=1e-12)
+        else:
+            assert r.scan_pose == r.pose
+    assert stamps == pytest.approx([j / 5.5 for j in range(1, 7)])
+
+
+def test_fault_hooks_act_before_and_after_actuation():
+    class Hooks:
+        def __init__(self):
+            self.calls = []
+
+        def on_command(self, v, w):
+            self.calls.append(("command", v, w))
+            return 2.0 * v, w
+
+        def on_drive(self, v, w):
+            self.calls.append(("drive", v, w))
+            return v, w + 0.5
+
+    # A wheel limit of 0.6 m/s acts between the hooks: 2 * 0.5 m/s is cut to 0.6 m/s.
+    st = _stepper(robot=RobotParams(wheel_speed_max_mps=0.6))
+    hooks = Hooks()
+    st.reset(Pose(2.0, 1.0, 0.0), np.random.default_rng(0), injector=hooks)
+    r = st.step(0.5, 0.0)
+    assert hooks.calls == [("command", 0.5, 0.0), ("drive", 0.6, 0.0)]
+    assert (r.v_mps, r.w_radps) == (0.6, 0.5)
+    assert r.pose.yaw == pytest.approx(0.05)  # the drive hook's twist is what moves the robot
+
+
+def test_the_stepper_keeps_the_lap_and_collision_books():
+    st = _stepper(world=OPEN)
+    st.reset(Pose(0.0, 0.0, 0.0), np.random.default_rng(0))
+    laps = [st.step(1.0, 1.0) for _ in range(130)]
+    done = [k for k, r in enumerate(laps) if r.lap_completed]
+    assert len(done) == 1 and st.lap_time_s == pytest.approx(4 * math.pi, abs=1e-3)
+    assert all(r.lap_time_s is None for r in laps[: done[0]])
+    assert all(r.lap_time_s == st.lap_time_s for r in laps[done[0] :])
+    # Straight into the end wall at x = 40: contact at x = 39.8 after 0.8 s, then pushing.
+    st = _stepper()
+    st.reset(Pose(39.0, 1.0, 0.0), np.random.default_rng(0))
+    hits = [st.step(1.0, 0.0) for _ in range(12)]
+    assert [r.blocked for r in hits] == [False] * 7 + [True] * 5
+    assert [r.new_collision for r in hits] == [False] * 7 + [True] + [False] * 4
+    assert st.in_contact and len(st.collisions) == 1
+    t_s, x_m, _ = st.collisions[0]
+    assert (t_s, x_m) == pytest.approx((0.8, 39.8), abs=1e-5)
+
+
+def test_stepping_before_reset_is_an_error():
+    with pytest.raises(RuntimeError, match="reset"):
+        _stepper().step(0.5, 0.0)
 
 
 # ---------------------------------------------------------------------- golden files

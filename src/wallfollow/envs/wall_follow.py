@@ -1,11 +1,10 @@
 """``WallFollowEnv``: the wall-following task as a Gymnasium environment (``WallFollow-v0``).
 
-One ``step`` is one control step of ``wallfollow.sim``: the same actuation pipeline
-(``robot.actuate``: delay FIFO, wheel limits, slip), the same exact-arc motion with
-collision checks and the same lap gate (``simulation.drive_step``), the same contact
-bookkeeping (``simulation.contact_update``) and the same scan timing
-(``simulation.next_scan``: a lidar slower than the loop repeats its last scan), so an
-episode driven by ``DVWController`` here is the episode ``Simulation`` runs. Settings
+One ``step`` is one control step of ``wallfollow.sim``'s ``Stepper``, the step
+``Simulation`` runs: the same actuation pipeline (delay FIFO, wheel limits, slip), the
+same exact-arc motion with collision checks, contact bookkeeping and lap gate, and the
+same scan timing (a lidar slower than the loop repeats its last scan), so an episode
+driven by ``DVWController`` here is the episode ``Simulation`` runs. Settings
 come from a run profile (``paper-sim``: 1 m/s, noiseless 1-degree 5 m lidar every
 0.1 s step, ideal drive; ``paper-robot``: 0.6 m/s, noise, delay, wheel limits, 5.5 Hz).
 
@@ -68,6 +67,7 @@ from gymnasium import spaces
 
 from ..errors import ConfigError
 from ..scan import LaserScan
+from ..side import side_sign
 
 __all__ = ["RewardParams", "WallFollowEnv", "side_wall_tangent"]
 
@@ -204,6 +204,7 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
         from ..runs.profiles import get_profile
         from ..sim.lidar import Lidar
         from ..sim.simulation import resolve_side, validate_start, world_arrays
+        from ..sim.stepper import Stepper
         from ..sim.world import World, load_world
 
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -228,7 +229,15 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
         self._validate_start = validate_start
         self.start = validate_start(self.world, start, self.robot.body_radius_m, self._segments, self._circles)
         self.max_steps = int(math.floor(time_limit_s / self.dt_s + 1e-9))
-        self._sign = -1.0 if self.side == "right" else 1.0
+        self._sign = side_sign(self.side)
+        self._stepper = Stepper(
+            self._segments,
+            self._circles,
+            self.robot,
+            dt_s=self.dt_s,
+            scan_period_s=self.scan_period_s,
+            side_sign=self._sign,
+        )
         # The DVW fit only describes the scan here; it is not the policy.
         self._fitter = DVWController(self.profile.dvw_params(self.side)) if self.observe_wall else None
 
@@ -300,12 +309,6 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
             "end_reason": self._end,
         }
 
-    def _measure(self) -> None:
-        from ..sim.robot import clearance, side_wall_distance
-
-        self._true_d = side_wall_distance(self._x, self._y, self._yaw, self._sign, self._segments, self._circles)
-        self._clear = clearance(self._x, self._y, self._segments, self._circles, self.robot.body_radius_m)
-
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         """Start an episode at the start pose (``options["start"]`` overrides it)."""
@@ -315,30 +318,23 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
             start = self._validate_start(
                 self.world, options["start"], self.robot.body_radius_m, self._segments, self._circles
             )
-        self._gate = start
+        stepper = self._stepper
+        stepper.reset(start, self.np_random)
         self._x, self._y, self._yaw = start
         self._s = 0.0
         self._k = 0
-        self._last_j = 0
-        self._fifo = np.zeros((self.robot.delay_steps(self.dt_s), 2))
-        self._head = 0
-        self._wheels = np.zeros(2)
-        self._in_contact = False
+        self._true_d, self._clear = stepper.true_wall_dist_m, stepper.clearance_m
         self._collisions = 0
         self._lap_time: float | None = None
         self._end: str | None = None
         if self._fitter is not None:
             self._fitter.reset()
-        self._scan = self.lidar.scan(self.world, (self._x, self._y, self._yaw), self.np_random, stamp_s=0.0)
-        self._measure()
+        self._scan = self.lidar.scan(self.world, start, self.np_random, stamp_s=0.0)
         self._episode_ready = True
         return self._observe(self._scan), self._info()
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         """One control step of ``action = (v_mps, w_radps)`` (clipped to the box)."""
-        from ..sim.robot import actuate
-        from ..sim.simulation import contact_update, drive_step, next_scan
-
         if not self._episode_ready:
             raise RuntimeError("call reset() before step(), and again after an episode ended")
         a = np.asarray(action, dtype=np.float64).reshape(-1)
@@ -347,38 +343,22 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
         low = self.action_space.low.astype(np.float64)
         high = self.action_space.high.astype(np.float64)
         v_cmd, w_cmd = (float(c) for c in np.clip(a, low, high))
-        rp = self.robot
         dt = self.dt_s
-        k = self._k
+        stepper = self._stepper
         x0, y0, yaw0 = self._x, self._y, self._yaw
         tx, ty, _ = side_wall_tangent(x0, y0, yaw0, self._sign, self._segments, self._circles)
         true_d = self._true_d
-        v, w, self._head = actuate(
-            v_cmd, w_cmd, self._fifo, self._head, self._wheels, rp.axle_m, rp.wheel_speed_max_mps,
-            rp.wheel_accel_max_mps2 * dt, rp.slip_sigma, self.np_random,
-        )
-        j, tau = next_scan(k, dt, self.scan_period_s, self._last_j)
-        gx, gy, gyaw = self._gate
-        x1, y1, yaw1, s1, moved, blocked, sx, sy, syaw, f = drive_step(
-            x0, y0, yaw0, self._s, v, w, dt, tau, self._segments, self._circles, rp.body_radius_m,
-            self._lap_time is None, gx, gy, gyaw,
-        )
-        if blocked:
-            self._wheels[:] = 0.0
-        new_hit, self._in_contact = contact_update(
-            blocked, self._in_contact, x1, y1, self._segments, self._circles, rp.body_radius_m
-        )
+        r = stepper.step(v_cmd, w_cmd)
+        blocked, new_hit, lap_done = r.blocked, r.new_collision, r.lap_completed
         self._collisions += int(new_hit)
-        if f >= 0.0:
-            self._lap_time = k * dt + f * dt
-        self._x, self._y, self._yaw, self._s = x1, y1, yaw1, s1
-        self._k = k + 1
-        terminated = bool(blocked) or f >= 0.0
+        self._lap_time = r.lap_time_s
+        (self._x, self._y, self._yaw), self._s, self._k = r.pose, r.s_m, stepper.k
+        self._true_d, self._clear = r.true_wall_dist_m, r.clearance_m
+        x1, y1 = self._x, self._y
+        terminated = blocked or lap_done
         truncated = not terminated and self._k >= self.max_steps
-        if j > self._last_j and not (terminated or truncated):
-            self._scan = self.lidar.scan(self.world, (sx, sy, syaw), self.np_random, stamp_s=j * self.scan_period_s)
-            self._last_j = j
-        self._measure()
+        if r.scan_due and not (terminated or truncated):
+            self._scan = self.lidar.scan(self.world, r.scan_pose, self.np_random, stamp_s=r.scan_stamp_s)
 
         rw = self.reward_params
         progress = (x1 - x0) * tx + (y1 - y0) * ty
@@ -389,7 +369,7 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
             - rw.collision_penalty * float(new_hit)
         )
         if terminated or truncated:
-            self._end = "collision" if blocked else "lap" if f >= 0.0 else "time_limit"
+            self._end = "collision" if blocked else "lap" if lap_done else "time_limit"
             self._episode_ready = False
         return self._observe(self._scan), float(reward), terminated, truncated, self._info(progress)
 

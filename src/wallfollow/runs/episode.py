@@ -264,7 +264,7 @@ def run_episode(
     scans: tuple[Any, ...] = ()
     commands: tuple[Any, ...] = ()
     if can_fast and engine != "loop":
-        from ..sim.fast import run_fast
+        from .compiled import run_fast
 
         ctrl_params: Any = dvw_params
         d_wall_m = float(dvw_params.d_wall_m)

@@ -7,31 +7,33 @@ The public API the CLI, the benchmark and the adapters build on::
     lidar = Lidar(LidarParams.paper_sensor())    # 360 beams, 1 degree, 5 m
     trace = Simulation(world, RobotParams(), lidar, controller, rng=np.random.default_rng(0)).run(120.0)
 
-``run_fast`` runs a whole DVW episode in one compiled function (same trajectory as the
-plain loop), ``run_fast_many`` many of them in parallel processes.
+``Stepper`` is the control step on its own (actuation, motion with collisions, contacts,
+laps, scan timing), for front ends that run their own loop. The simulator knows no
+controller: the compiled DVW episode, which composes the simulator's kernels with the
+controller's, is ``wallfollow.runs.compiled``.
 """
 
 from __future__ import annotations
 
-from .fast import FastEpisode, run_fast, run_fast_many
 from .lidar import Lidar, LidarParams
 from .pose import Pose, as_pose
 from .robot import RobotParams
-from .simulation import Simulation, Trace
+from .simulation import Simulation
+from .stepper import Stepper, StepResult
+from .trace import Trace
 from .world import World, list_worlds, load_world
 
 __all__ = [
-    "FastEpisode",
     "Lidar",
     "LidarParams",
     "Pose",
     "RobotParams",
     "Simulation",
+    "StepResult",
+    "Stepper",
     "Trace",
     "World",
     "as_pose",
     "list_worlds",
     "load_world",
-    "run_fast",
-    "run_fast_many",
 ]

@@ -13,7 +13,8 @@ non-negative, a half-open rule: a step ending exactly on the line counts, and th
 step starting from it does not, so a crossing is never counted twice; a backwards
 crossing never counts.
 
-``gate_crossing`` is in the numba subset; ``wallfollow.sim.fast`` compiles it unchanged.
+``gate_crossing`` is in the numba subset; the compiled episode
+(``wallfollow.runs.compiled``) compiles it unchanged.
 """
 
 from __future__ import annotations

@@ -2,8 +2,9 @@
 
 Everything below ``RobotParams`` is a pure function of floats and numpy arrays written
 in the numba subset (``math``, scalar arithmetic, array indexing, tuples). The plain
-simulation loop calls them as Python; ``wallfollow.sim.fast`` compiles the *same*
-functions into the one-function episode, so the two paths cannot drift apart.
+simulation's ``Stepper`` calls them as Python; the compiled episode
+(``wallfollow.runs.compiled``) compiles the *same* functions, so the two paths cannot
+drift apart.
 
 Frames and units: world frame (REP 103), x and y in metres, yaw in radians CCW from +x;
 v in m/s (forward positive), w in rad/s (CCW positive), wheel speeds in m/s.
@@ -389,7 +390,7 @@ def advance(
     """Drive ``(v, w)`` for up to ``duration_s`` without the body passing through a wall.
 
     ``start_clearance_m``: ``clearance`` at the start pose when the caller already has
-    it (the simulation loops compute it for the trace), so it is not computed twice per
+    it (the stepper measures every pose for the trace), so it is not computed twice per
     step; NaN (the default) computes it here.
 
     Conservative advancement along the exact arc (see the module docstring): each
@@ -522,4 +523,4 @@ KERNELS = (
     advance,
     side_wall_distance,
 )
-"""The numba-subset functions above, for ``wallfollow.sim.fast`` to compile."""
+"""The numba-subset functions above, for the compiled episode to compile."""

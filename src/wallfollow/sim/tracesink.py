@@ -25,7 +25,7 @@ from typing import IO, Any
 import numpy as np
 import numpy.typing as npt
 
-from .simulation import INT_COLUMNS, TRACE_COLUMNS
+from .trace import INT_COLUMNS, TRACE_COLUMNS
 
 __all__ = ["NO_WALL_NAN_COLUMNS", "TraceSink"]
 

@@ -2,23 +2,27 @@
 
 ``run_fast`` simulates what ``Simulation(world, robot, Lidar(lidar), DVWController(dvw),
 ...).run(duration_s)`` simulates, with the same timing, actuation, collision, lap and
-randomness rules (see ``wallfollow.sim.simulation``), and returns the same ``Trace``
-(``sim_path = "fast"``). ``run_fast_many`` runs many episodes on a process pool.
+randomness rules (see ``wallfollow.sim.stepper`` and ``wallfollow.sim.simulation``), and
+returns the same ``Trace`` (``sim_path = "fast"``). ``run_fast_many`` runs many episodes
+on a process pool.
 
-Same source, two paths. Nothing in the episode is re-implemented here: the robot and lap
-functions (``robot.KERNELS``, ``lap.gate_crossing``) and the geometry loops they call
-are registered with ``numba.extending.register_jitable``, which leaves them plain Python
-for the plain loop and makes numba compile them when the episode function calls them;
-the DVW step is ``dvw_core.compile_core(numba.njit)``, and the lidar is its own
-compiled ``scan_ranges``. Only the loop that strings these together exists twice (here
-and in ``Simulation.run``); ``tests/sim/test_fast.py`` checks that both give the same
-trace.
+It sits above both the simulator and the controller because it composes their pure
+functions. Same source, two paths: nothing in the episode is re-implemented here. The
+step is the stepper's kernels (``sim.stepper.KERNELS``: ``move_step`` and what it calls)
+after ``robot.actuate``, exactly what ``Stepper.step`` calls; they, the robot and lap
+functions and the geometry loops are registered with ``numba.extending.register_jitable``,
+which leaves them plain Python for the stepper and makes numba compile them when the
+episode function calls them. The DVW step is ``dvw_core.compile_core(numba.njit)``, the
+lidar its own compiled ``scan_ranges``. The episode's loop is scan -> DVW step ->
+actuate -> ``move_step`` -> record, the loop of ``Simulation.run``;
+``tests/runs/test_compiled.py`` checks that both give the same trace.
 
 Caching: the episode function is compiled once per machine and cached on disk
 (``numba`` ``cache=True``). numba only notices edits to the file that defines a cached
 function, so the function closes over a fingerprint of every source file it is built
-from (numba hashes closure values into the cache key): editing the robot, the lidar or
-the DVW core recompiles it instead of loading a stale binary.
+from (``SOURCE_FILES``; numba hashes closure values into the cache key): editing the
+stepper, the robot, the lidar or the DVW core recompiles it instead of loading a stale
+binary.
 
 Randomness: a ``np.random.Generator`` passed into numba draws the same numbers as in
 Python (numba implements numpy's algorithms on the same bit generator state; the
@@ -28,6 +32,7 @@ tests check it), so a seeded fast episode matches a seeded plain one with noise 
 from __future__ import annotations
 
 import hashlib
+import inspect
 import math
 import os
 from collections.abc import Sequence
@@ -44,49 +49,50 @@ from ..control import dvw_core
 from ..control.dvw import DVWParams, beam_tables
 from ..errors import ConfigError
 from ..scan import LaserScan
-from . import geometry, lap, robot, simulation
-from .lidar import LidarParams, scan_ranges
-from .pose import Pose
-from .robot import RobotParams, actuate, clearance, side_wall_distance
-from .simulation import (
+from ..side import side_sign
+from ..sim import geometry, lap, lidar, robot, stepper, trace
+from ..sim.lidar import LidarParams, beam_directions, scan_ranges
+from ..sim.pose import Pose
+from ..sim.robot import RobotParams, actuate
+from ..sim.simulation import check_positive, validate_start, world_arrays
+from ..sim.stepper import measure, move_step, num_steps
+from ..sim.trace import (
     END_COLLISION,
     END_DURATION,
     END_LAP,
     END_REASONS,
     TRACE_COLUMNS,
     Trace,
-    contact_update,
-    drive_step,
-    next_scan,
-    num_steps,
-    resolve_side,
-    side_sign,
     trace_from_columns,
-    validate_start,
-    world_arrays,
 )
 
-__all__ = ["FastEpisode", "compiled_episode", "run_fast", "run_fast_many"]
+__all__ = ["JITABLE", "SOURCE_FILES", "FastEpisode", "compiled_episode", "run_fast", "run_fast_many"]
 
-
-def _jitable(fn: Any) -> None:
-    if not isinstance(fn, numba.core.dispatcher.Dispatcher):  # already compiled: nothing to do
-        register_jitable(fn)
-
-
-for _fn in (
+#: The plain-Python functions the episode function compiles (``register_jitable``).
+JITABLE = (
     geometry.point_segment_distance_scalar,
     geometry.min_distance_to_walls_loop,
     *robot.KERNELS,
     lap.gate_crossing,
-    simulation.scan_index_at,
-    simulation.next_scan,
-    simulation.drive_step,
-    simulation.contact_update,
-):
-    _jitable(_fn)
+    *stepper.KERNELS,
+)
+
+for _fn in JITABLE:
+    if not isinstance(_fn, numba.core.dispatcher.Dispatcher):  # already compiled: nothing to do
+        register_jitable(_fn)
 
 _dvw_step = dvw_core.compile_core(numba.njit).dvw_step
+
+#: Every source file the episode function is built from: the files of ``JITABLE``, the
+#: lidar kernel, the DVW core, the trace's column order (compiled in as constants) and
+#: this file.
+SOURCE_FILES: tuple[str, ...] = tuple(
+    sorted(
+        {inspect.getfile(getattr(fn, "py_func", fn)) for fn in JITABLE}
+        | {inspect.getfile(m) for m in (lidar, dvw_core, trace)}
+        | {__file__}
+    )
+)
 
 # Column indices of the row matrix (compile-time constants in the episode function).
 _COL = {name: i for i, name in enumerate(TRACE_COLUMNS)}
@@ -111,7 +117,6 @@ C_TERR = _COL["true_wall_error_m"]
 C_CLEAR = _COL["clearance_m"]
 C_MODE = _COL["mode"]
 C_STAMP = _COL["scan_stamp_s"]
-N_COLS = len(TRACE_COLUMNS)
 
 O_V = dvw_core.O_V
 O_W = dvw_core.O_W
@@ -133,13 +138,10 @@ R_AXLE, R_RADIUS, R_WHEEL_MAX, R_MAX_CHANGE, R_SLIP = 0, 1, 2, 3, 4
 
 
 def _fingerprint() -> int:
-    """63-bit hash of the source of every module the episode function is built from."""
-    from ..control import dvw_core as core_mod
-    from . import lidar as lidar_mod
-
+    """63-bit hash of ``SOURCE_FILES``' contents."""
     h = hashlib.sha256()
-    for mod in (geometry, robot, lap, lidar_mod, core_mod, simulation):
-        h.update(Path(mod.__file__).read_bytes())
+    for path in SOURCE_FILES:
+        h.update(Path(path).read_bytes())
     return int.from_bytes(h.digest()[:8], "little") >> 1
 
 
@@ -193,6 +195,7 @@ def _build(fingerprint: int) -> Any:
         y = gy
         yaw = gyaw
         s = 0.0
+        true_d, clear = measure(x, y, yaw, sgn, seg, circ, radius)
         end = END_DURATION
         lap_time = math.nan
         n_coll = 0
@@ -212,7 +215,6 @@ def _build(fingerprint: int) -> Any:
             v_cmd = out[O_V]
             w_cmd = out[O_W]
             v, w, head = actuate(v_cmd, w_cmd, fifo, head, wheels, axle, wheel_max, max_change, slip, rng)
-            true_d = side_wall_distance(x, y, yaw, sgn, seg, circ)
             row = rows[k]
             row[C_T] = t
             row[C_X] = x
@@ -232,35 +234,27 @@ def _build(fingerprint: int) -> Any:
             row[C_VERR] = out[O_D] - d_wall
             row[C_TRUE] = true_d
             row[C_TERR] = true_d - d_wall
-            clear = clearance(x, y, seg, circ, radius)
             row[C_CLEAR] = clear
             row[C_MODE] = out[O_MODE]
             row[C_STAMP] = stamp
             n_rows = k + 1
 
-            j, tau_scan = next_scan(k, dt, period, last_j)
-            x1, y1, yaw1, s1, moved, blocked, sx, sy, syaw, f = drive_step(
-                x, y, yaw, s, v, w, dt, tau_scan, seg, circ, radius, lap_time != lap_time, gx, gy, gyaw, clear
-            )
-            if blocked:
-                wheels[0] = 0.0
-                wheels[1] = 0.0
-            new_hit, in_contact = contact_update(blocked, in_contact, x1, y1, seg, circ, radius)
+            (
+                x, y, yaw, s, true_d, clear, blocked, new_hit, in_contact, contact_t,
+                lap_time, lap_now, j, sx, sy, syaw, scan_stamp,
+            ) = move_step(
+                k, x, y, yaw, s, clear, v, w, wheels, in_contact, lap_time, last_j, dt, period,
+                seg, circ, radius, sgn, gx, gy, gyaw,
+            )  # fmt: skip
             if new_hit:
-                coll[n_coll, 0] = t + moved
-                coll[n_coll, 1] = x1
-                coll[n_coll, 2] = y1
+                coll[n_coll, 0] = contact_t
+                coll[n_coll, 1] = x
+                coll[n_coll, 2] = y
                 n_coll += 1
-            if f >= 0.0:
-                lap_time = t + f * dt
-            x = x1
-            y = y1
-            yaw = yaw1
-            s = s1
             if blocked and stop_on_collision:
                 end = END_COLLISION
                 break
-            if f >= 0.0 and stop_at_lap:
+            if lap_now and stop_at_lap:
                 end = END_LAP
                 break
             if j > last_j and k + 1 < n:
@@ -269,8 +263,8 @@ def _build(fingerprint: int) -> Any:
                     lid[L_ANGLE_MIN], lid[L_INC], beam_cos, beam_sin, rmin, rmax, lid[L_NOISE],
                     lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges,
                 )  # fmt: skip
-                stamp = j * period
-                last_j = j
+                stamp = scan_stamp
+            last_j = j
         return n_rows, end, lap_time, n_coll, x, y, yaw
 
     return numba.njit(cache=True)(episode)
@@ -374,13 +368,11 @@ def run_fast(
         raise ConfigError(
             f"{side!r} disagrees with the controller's side {dvw_params.side!r}", field="side"
         )
-    run_side = resolve_side(dvw_params.side, world)
-    dt = simulation._positive(dt_s, "dt_s")
-    period = simulation._positive(
-        lidar_params.scan_period_s if scan_period_s is None else scan_period_s, "scan_period_s"
-    )
-    d_wall = simulation._positive(dvw_params.d_wall_m if d_wall_m is None else d_wall_m, "d_wall_m")
-    duration = simulation._positive(duration_s, "duration_s")
+    run_side = dvw_params.side
+    dt = check_positive(dt_s, "dt_s")
+    period = check_positive(lidar_params.scan_period_s if scan_period_s is None else scan_period_s, "scan_period_s")
+    d_wall = check_positive(dvw_params.d_wall_m if d_wall_m is None else d_wall_m, "d_wall_m")
+    duration = check_positive(duration_s, "duration_s")
     n = num_steps(duration, dt)
     if n < 1:
         raise ConfigError(f"must be at least one control step ({dt} s), got {duration_s!r}", field="duration_s")
@@ -400,7 +392,9 @@ def run_fast(
     rows = np.empty((n, len(TRACE_COLUMNS)))
     coll = np.empty((n, 3))
     wall_idx, wall_cos, wall_sin, front_idx, front_cos = _tables(dvw_params, lidar_params)
-    beam_cos, beam_sin = _beam_directions(lidar_params)
+    beam_cos, beam_sin = beam_directions(
+        lidar_params.angle_min_rad, lidar_params.angle_increment_rad, lidar_params.num_beams
+    )
     n_rows, end, lap_time, n_coll, fx, fy, fyaw = compiled_episode()(
         seg,
         circ,
@@ -443,12 +437,6 @@ def run_fast(
         d_wall_m=d_wall,
         sim_path="fast",
     )
-
-
-def _beam_directions(lp: LidarParams) -> tuple[np.ndarray, np.ndarray]:
-    from .lidar import beam_directions
-
-    return beam_directions(lp.angle_min_rad, lp.angle_increment_rad, lp.num_beams)
 
 
 # ---------------------------------------------------------------------- many episodes

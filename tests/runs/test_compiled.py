@@ -7,10 +7,11 @@ import pytest
 
 from wallfollow.control.dvw import DVWController, DVWParams
 from wallfollow.errors import ConfigError
-from wallfollow.sim import fast
+from wallfollow.runs import compiled
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.robot import RobotParams
-from wallfollow.sim.simulation import TRACE_COLUMNS, Simulation, Trace
+from wallfollow.sim.simulation import Simulation
+from wallfollow.sim.trace import TRACE_COLUMNS, Trace
 from wallfollow.sim.world import World, load_world
 
 PAPER_LIDAR = LidarParams(rate_hz=10.0)  # the paper's sensor, scanned every 0.1 s step
@@ -55,7 +56,7 @@ def test_paper_sim_episode_matches_the_plain_loop():
     world = load_world("scene1")
     dvw = DVWParams(side=world.side or "right")
     args = (world, RobotParams(), PAPER_LIDAR, dvw)
-    f = fast.run_fast(*args, duration_s=30.0, seed=0)
+    f = compiled.run_fast(*args, duration_s=30.0, seed=0)
     p = plain(*args, duration_s=30.0, seed=0)
     assert f.sim_path == "fast" and p.sim_path == "plain"
     assert len(f) == 300
@@ -68,7 +69,7 @@ def test_noisy_delayed_episode_with_obstacles_matches_the_plain_loop():
     world = load_world("scene2")
     dvw = DVWParams(v_max_mps=0.6, side=world.side or "right")
     args = (world, NOISY_ROBOT, NOISY_LIDAR, dvw)
-    f = fast.run_fast(*args, duration_s=30.0, seed=7)
+    f = compiled.run_fast(*args, duration_s=30.0, seed=7)
     p = plain(*args, duration_s=30.0, seed=7)
     assert_same(f, p)
     assert np.unique(p.scan_stamp_s).size < len(p)  # scans were reused
@@ -79,7 +80,7 @@ def test_a_generator_argument_advances_exactly_as_in_the_plain_loop():
     dvw = DVWParams()
     rng_f = np.random.default_rng(4)
     rng_p = np.random.default_rng(4)
-    fast.run_fast(world, NOISY_ROBOT, NOISY_LIDAR, dvw, duration_s=5.0, seed=rng_f)
+    compiled.run_fast(world, NOISY_ROBOT, NOISY_LIDAR, dvw, duration_s=5.0, seed=rng_f)
     Simulation(
         world, NOISY_ROBOT, Lidar(NOISY_LIDAR), DVWController(dvw), scan_period_s=NOISY_LIDAR.scan_period_s, rng=rng_p
     ).run(5.0)
@@ -91,7 +92,7 @@ def test_collision_episode_matches_the_plain_loop():
     world = load_world("scene1")
     robot = RobotParams(body_radius_m=0.75)
     dvw = DVWParams()
-    f = fast.run_fast(world, robot, PAPER_LIDAR, dvw, duration_s=120.0, seed=0)
+    f = compiled.run_fast(world, robot, PAPER_LIDAR, dvw, duration_s=120.0, seed=0)
     p = plain(world, robot, PAPER_LIDAR, dvw, duration_s=120.0, seed=0)
     assert p.end_reason == "collision" and len(p.collisions) == 1
     assert_same(f, p)
@@ -104,7 +105,7 @@ def test_left_wall_and_no_stopping_match_the_plain_loop():
     dvw = DVWParams(side="left")
     start = (3.0, 11.2, 0.0)  # along the top-left wall, keeping it on the left
     kw = dict(duration_s=40.0, seed=1, start=start, stop_on_collision=False, stop_at_lap=False)
-    f = fast.run_fast(world, robot, PAPER_LIDAR, dvw, **kw)
+    f = compiled.run_fast(world, robot, PAPER_LIDAR, dvw, **kw)
     p = plain(world, robot, PAPER_LIDAR, dvw, **kw)
     assert p.side == "left" and len(p) == 400
     assert_same(f, p)
@@ -113,55 +114,74 @@ def test_left_wall_and_no_stopping_match_the_plain_loop():
 def test_run_fast_many_is_ordered_and_independent_of_jobs():
     world = load_world("scene1")
     eps = [
-        fast.FastEpisode(world, RobotParams(), NOISY_LIDAR, DVWParams(), duration_s=3.0, seed=s)
+        compiled.FastEpisode(world, RobotParams(), NOISY_LIDAR, DVWParams(), duration_s=3.0, seed=s)
         for s in range(4)
     ]
-    serial = fast.run_fast_many(eps, jobs=1)
-    pooled = fast.run_fast_many(eps, jobs=2)
+    serial = compiled.run_fast_many(eps, jobs=1)
+    pooled = compiled.run_fast_many(eps, jobs=2)
     assert len(serial) == len(pooled) == 4
     for a, b, ep in zip(serial, pooled, eps, strict=True):
         assert_same(a, b, atol=0.0)
         assert_same(a, ep.run(), atol=0.0)
     assert not np.array_equal(serial[0].x_m, serial[1].x_m)  # the seeds matter
-    assert fast.run_fast_many([], jobs=2) == []
+    assert compiled.run_fast_many([], jobs=2) == []
 
 
 def test_bad_arguments_name_the_field():
     world = load_world("scene1")
     args = (world, RobotParams(), PAPER_LIDAR, DVWParams(side="right"))
     with pytest.raises(ConfigError) as err:
-        fast.run_fast(*args, duration_s=1.0, seed=0, side="left")
+        compiled.run_fast(*args, duration_s=1.0, seed=0, side="left")
     assert err.value.field == "side"
     for bad_seed in (-1, 1.5, True, "x"):
         with pytest.raises(ConfigError) as err:
-            fast.run_fast(*args, duration_s=1.0, seed=bad_seed)
+            compiled.run_fast(*args, duration_s=1.0, seed=bad_seed)
         assert err.value.field == "seed"
     with pytest.raises(ConfigError) as err:
-        fast.run_fast(*args, duration_s=0.0, seed=0)
+        compiled.run_fast(*args, duration_s=0.0, seed=0)
     assert err.value.field == "duration_s"
     with pytest.raises(ConfigError) as err:
-        fast.run_fast(*args, duration_s=1.0, seed=0, start=(0.05, 0.05, 0.0))
+        compiled.run_fast(*args, duration_s=1.0, seed=0, start=(0.05, 0.05, 0.0))
     assert err.value.field == "start"
     with pytest.raises(ConfigError) as err:
-        fast.run_fast_many([], jobs=0)
+        compiled.run_fast_many([], jobs=0)
     assert err.value.field == "jobs"
     with pytest.raises(TypeError):
-        fast.run_fast(world, RobotParams(), PAPER_LIDAR, {"side": "right"}, duration_s=1.0, seed=0)
+        compiled.run_fast(world, RobotParams(), PAPER_LIDAR, {"side": "right"}, duration_s=1.0, seed=0)
 
 
 def test_the_cache_key_carries_a_fingerprint_of_the_sources():
-    episode = fast.compiled_episode()
-    fp = fast._EPISODE_FINGERPRINT
+    episode = compiled.compiled_episode()
+    fp = compiled._EPISODE_FINGERPRINT
     assert isinstance(fp, int) and 0 <= fp < 2**63
     # numba hashes closure values into the cache index key.
     assert [c.cell_contents for c in episode.py_func.__closure__] == [fp]
-    assert fast._build(fp + 1).py_func.__closure__[0].cell_contents == fp + 1
+    assert compiled._build(fp + 1).py_func.__closure__[0].cell_contents == fp + 1
+
+
+def test_the_fingerprint_covers_every_source_file_of_the_episode(tmp_path, monkeypatch):
+    import inspect
+
+    from wallfollow.control import dvw_core
+    from wallfollow.sim import geometry, lap, lidar, robot, stepper, trace
+
+    files = set(compiled.SOURCE_FILES)
+    for mod in (geometry, robot, lap, stepper, trace, lidar, dvw_core, compiled):
+        assert inspect.getfile(mod) in files, mod.__name__
+    # Editing any of the files changes the fingerprint.
+    paths = [tmp_path / "a.py", tmp_path / "b.py"]
+    for p in paths:
+        p.write_text("x = 1\n")
+    monkeypatch.setattr(compiled, "SOURCE_FILES", tuple(str(p) for p in paths))
+    before = compiled._fingerprint()
+    paths[1].write_text("x = 2\n")
+    assert compiled._fingerprint() != before
 
 
 def test_an_open_world_without_walls_nearby_runs():
     world = World(segments=np.array([[-50.0, -50.0, 50.0, -50.0]]), start=(0.0, 0.0, 0.0))
     dvw = DVWParams()
-    f = fast.run_fast(world, RobotParams(), PAPER_LIDAR, dvw, duration_s=3.0, seed=0)
+    f = compiled.run_fast(world, RobotParams(), PAPER_LIDAR, dvw, duration_s=3.0, seed=0)
     p = plain(world, RobotParams(), PAPER_LIDAR, dvw, duration_s=3.0, seed=0)
     assert_same(f, p)
     assert set(f.mode_name) == {"no-wall"}
@@ -172,8 +192,8 @@ def test_an_open_world_without_walls_nearby_runs():
 @pytest.mark.parametrize("name", ["scene1_paper_sim", "scene2_robot_limits"])
 def test_fast_path_matches_the_golden_trajectory(name):
     from golden.make_trajectories import setup
-    from test_simulation import assert_matches_golden
+    from sim.test_simulation import assert_matches_golden
 
     world, sc, dvw = setup(name)
-    trace = fast.run_fast(world, sc.robot, sc.lidar, dvw, duration_s=sc.duration_s, seed=sc.seed, dt_s=sc.dt_s)
+    trace = compiled.run_fast(world, sc.robot, sc.lidar, dvw, duration_s=sc.duration_s, seed=sc.seed, dt_s=sc.dt_s)
     assert_matches_golden(trace, name)
