@@ -94,6 +94,11 @@ class ObservedController:
         self.commands: list[Any] = []
         self.steps = 0
 
+    @property
+    def mode_names(self) -> Any:
+        """The wrapped controller's ``mode_names`` (None when it declares none)."""
+        return getattr(self.inner, "mode_names", None)
+
     def reset(self) -> None:
         self.inner.reset()
         self.scans.clear()
@@ -260,7 +265,7 @@ def run_episode(
     scans: tuple[Any, ...] = ()
     commands: tuple[Any, ...] = ()
     if can_fast and engine != "loop":
-        from ..sim.fast import run_fast
+        from .compiled import run_fast
 
         ctrl_params: Any = dvw_params
         d_wall_m = float(dvw_params.d_wall_m)
