@@ -25,7 +25,7 @@ from typing import Any
 from wallfollow.bench.engine import run_spec
 from wallfollow.bench.executors import make_executor, map_episodes
 from wallfollow.bench.grid import EpisodeSpec
-from wallfollow.runs.episode import read_params_file
+from wallfollow.runs.spec import read_params_file
 from wallfollow.tune.trial import TrialSpec, episode_score, run_trial_spec
 
 TEST = ("scene2", "doorway", "office", "map_example")

@@ -18,11 +18,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from wallfollow.bench.engine import bench_profile
+from wallfollow.bench.engine import resolve_spec
 from wallfollow.control import strategies as st
-from wallfollow.runs.episode import read_params_file
+from wallfollow.runs.episode import run
+from wallfollow.runs.spec import read_params_file
 from wallfollow.sim import load_world
-from wallfollow.tune.trial import TrialSpec, run_composed_episode
+from wallfollow.tune.trial import TrialSpec
 
 ROOT = Path(__file__).resolve().parents[1]
 BEFORE = st.DVW_PLUS.replace(
@@ -33,7 +34,8 @@ AFTER = st.DVW_PLUS
 
 def episode(profile: str, seed: int, strategies: st.Strategies, params: dict) -> tuple:
     spec = TrialSpec(index=0, world="scene2", controller="dvw-plus", profile=profile, seed=seed, duration_s=600.0)
-    trace, metrics = run_composed_episode("scene2", bench_profile(spec), params, strategies, seed=seed, duration_s=600.0)
+    result = run(resolve_spec(spec, params=params, strategies=strategies))
+    trace, metrics = result.trace, result.metrics
     modes = {trace.mode_names[k]: int(c) for k, c in zip(*np.unique(trace.mode, return_counts=True), strict=True)}
     print(f"{profile} seed {seed} {'before' if strategies is BEFORE else 'after '}: lap {metrics['lap_completed']}, "
           f"{metrics['mean_speed_mps']:.3f} m/s, true error {metrics['mean_abs_wall_error_m']:.3f} m, "
@@ -96,8 +98,8 @@ def main() -> None:
 
     ax = axes[1, 1]
     fit_range = float(tuned["fit_range_m"])
-    body_m = float(bench_profile(TrialSpec(index=0, world="scene2", controller="dvw-plus", profile="paper-robot",
-                                           seed=0, duration_s=1.0)).robot.body_radius_m)  # fmt: skip
+    body_m = float(resolve_spec(TrialSpec(index=0, world="scene2", controller="dvw-plus", profile="paper-robot",
+                                          seed=0, duration_s=1.0)).profile.robot.body_radius_m)  # fmt: skip
     for tr, name, colour in ((b_before, "before", "tab:red"), (b_after, "after", "tab:green")):
         # Centre distance to the nearest surface in any direction = rim clearance + body radius.
         ax.plot(tr.t_s, tr.clearance_m + body_m, color=colour, lw=1, label=f"{name}: nearest surface (m)")

@@ -140,8 +140,8 @@ class _Progress:
 
 # ---------------------------------------------------------------------------- run
 def _add_run_parser(sub: Any) -> None:
-    from .runs.episode import DEFAULT_DURATION_S
     from .runs.profiles import PROFILES
+    from .runs.spec import DEFAULT_DURATION_S
 
     # argparse %-formats help strings: a literal % must be doubled.
     profiles = "; ".join(f"{name}: {desc}" for name, (desc, _) in PROFILES.items()).replace("%", "%%")
@@ -196,34 +196,42 @@ def _write_metrics(path: Path, metrics: dict[str, Any]) -> None:
     path.write_text(json.dumps(metrics, indent=2, allow_nan=False) + "\n", encoding="utf-8")
 
 
+#: The resolver's field names as ``wallfollow run`` spells them, for one-line errors
+#: about values the user gave on the command line (errors inside a file keep its field).
+_RUN_OPTION_OF_FIELD = {
+    "controller": "--controller",
+    "params": "--params",
+    "seed": "--seed",
+    "duration_s": "--duration-s",
+    "side": "--side",
+    "start": "--start",
+}
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
-    from .control.registry import CONTROLLERS
-    from .runs.episode import DVW_PARAMS_CONTROLLERS, read_params_file, run_episode
-    from .runs.profiles import get_profile
+    from .runs.episode import run, uses_compiled_path
+    from .runs.spec import resolve_episode
 
     # Check everything the user gave before simulating anything.
     start = parse_start(args.start) if args.start is not None else None
-    if args.controller not in CONTROLLERS:
-        raise ConfigError(f"unknown controller {args.controller!r}; valid names: {', '.join(CONTROLLERS)}", field="--controller")
-    profile = get_profile(args.profile)
-    params = None
-    if args.params is not None:
-        if args.controller not in DVW_PARAMS_CONTROLLERS:
-            raise ConfigError(
-                f"--params is read by {' and '.join(DVW_PARAMS_CONTROLLERS)} only, not {args.controller!r}",
-                field="--params",
-            )
-        params = read_params_file(args.params)
-        # Fail on bad keys now rather than after loading the world.
-        profile.dvw_params(args.side or params.get("side") or "right",
-                           {k: v for k, v in params.items() if k != "side"}, source=args.params)
-    if args.seed < 0:
-        raise ConfigError(f"must be >= 0, got {args.seed}", field="--seed")
-    if not (math.isfinite(args.duration_s) and args.duration_s > 0):
-        raise ConfigError(f"must be a finite number > 0, got {args.duration_s}", field="--duration-s")
-    from .sim.world import load_world
-
-    world = load_world(args.world, unknown_is_free=args.unknown_is_free, start=start, side=args.side)
+    try:
+        episode = resolve_episode(
+            args.world,
+            args.controller,
+            args.profile,
+            seed=args.seed,
+            duration_s=args.duration_s,
+            side=args.side,
+            start=start,
+            params=args.params,
+            unknown_is_free=args.unknown_is_free,
+        )
+    except ConfigError as err:
+        option = _RUN_OPTION_OF_FIELD.get(err.field or "") if err.source is None else None
+        if option is None:
+            raise
+        raise ConfigError(err.message, field=option) from None
+    profile = episode.profile
     record = Path(args.record) if args.record else None
     if record is not None:
         if record.suffix != ".mcap":
@@ -239,22 +247,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
     else:
         out = default_run_dir(Path("runs"), args.world, args.controller, profile.name, args.seed)
 
-    progress = _Progress(args.duration_s, profile.dt_s, enabled=not args.no_progress)
+    keep_io = record is not None
+    # The compiled path runs a whole episode faster than a bar could be drawn; the
+    # Python loop shows one when the run is long.
+    compiled = uses_compiled_path(episode, keep_io=keep_io)
+    progress = _Progress(args.duration_s, profile.dt_s, enabled=not (args.no_progress or compiled))
     t0 = time.monotonic()
     try:
-        result = run_episode(
-            world,
-            args.controller,
-            profile,
-            seed=args.seed,
-            duration_s=args.duration_s,
-            side=args.side,
-            start=start,
-            params=params,
-            params_source=args.params,
-            on_step=progress,
-            keep_io=record is not None,
-        )
+        result = run(episode, on_step=None if compiled else progress, keep_io=keep_io)
     finally:
         progress.close()
     wall_s = time.monotonic() - t0
@@ -405,9 +405,9 @@ def _add_replay_parser(sub: Any) -> None:
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
-    from .runs.episode import read_params_file
     from .runs.profiles import get_profile
     from .runs.replay import replay_bag
+    from .runs.spec import read_params_file
 
     profile = get_profile(args.profile)
     user = read_params_file(args.params) if args.params is not None else {}

@@ -25,7 +25,8 @@ from wallfollow.adapters.irsim import (  # noqa: E402
     write_irsim_world,
 )
 from wallfollow.errors import ConfigError, ScanError  # noqa: E402
-from wallfollow.runs.episode import run_episode  # noqa: E402
+from wallfollow.runs.episode import run  # noqa: E402
+from wallfollow.runs.spec import resolve_episode  # noqa: E402
 from wallfollow.sim.world import load_world  # noqa: E402
 
 
@@ -129,7 +130,7 @@ def test_dvw_follows_a_wall_in_an_irsim_world(tmp_path):
 def test_our_worlds_drive_the_same_path_in_irsim(name, steps, max_dev_m, tmp_path):
     world = load_world(name)
     ep = run_dvw(write_irsim_world(world, tmp_path / f"{name}.yaml"), steps=steps)
-    tr = run_episode(name, "dvw", "paper-sim", seed=0, duration_s=steps * 0.1, engine="loop").trace
+    tr = run(resolve_episode(name, "dvw", "paper-sim", seed=0, duration_s=steps * 0.1), engine="loop").trace
     n = min(len(ep.x_m), tr.num_steps)
     assert n >= steps - 1 and not ep.collided and tr.end_reason != "collision"
     dev = np.hypot(ep.x_m[:n] - tr.x_m[:n], ep.y_m[:n] - tr.y_m[:n])
@@ -140,7 +141,7 @@ def test_scene2_with_round_obstacles_agrees_on_the_numbers(tmp_path):
     # IR-SIM draws circles as polygons, so the scans differ by millimetres near the
     # pillars and the two paths part there; the episode statistics must still agree.
     ep = run_dvw(write_irsim_world(load_world("scene2"), tmp_path / "s2.yaml"), steps=600)
-    tr = run_episode("scene2", "dvw", "paper-sim", seed=0, duration_s=60.0, engine="loop").trace
+    tr = run(resolve_episode("scene2", "dvw", "paper-sim", seed=0, duration_s=60.0), engine="loop").trace
     assert not ep.collided and tr.end_reason != "collision"
     speed_irsim = ep.path_length_m / (len(ep.t_s) * 0.1)
     speed_ours = float(np.mean(np.abs(tr.v_mps)))

@@ -18,7 +18,7 @@ from types import MappingProxyType
 import pytest
 
 from wallfollow import Command
-from wallfollow.bench.engine import BENCH_RANGE_NOISE_SIGMA_M, bench_profile
+from wallfollow.bench.engine import BENCH_RANGE_NOISE_SIGMA_M, bench_noise_sigma_m, resolve_spec
 from wallfollow.bench.executors import (
     DaskEpisodeExecutor,
     ProcessPoolEpisodeExecutor,
@@ -29,6 +29,7 @@ from wallfollow.bench.grid import EpisodeSpec, build_grid
 from wallfollow.bench.report import results_csv_text
 from wallfollow.cli import main
 from wallfollow.control import registry
+from wallfollow.runs.profiles import get_profile
 from wallfollow.sim.world import list_worlds
 
 WORLDS = tuple(name for name, _ in list_worlds())[:2]
@@ -126,16 +127,16 @@ def test_a_controller_that_raises_is_reported(monkeypatch: pytest.MonkeyPatch) -
     assert records[0].spec.controller == "explodes" and records[0].spec.seed == 0
 
 
-def test_bench_profile_noise() -> None:
+def test_bench_noise() -> None:
     def spec(profile: str, sigma: float | None) -> EpisodeSpec:
-        return EpisodeSpec(0, "w", "dvw", profile, 0, 1.0, sigma)
+        return EpisodeSpec(0, "corridor", "dvw", profile, 0, 1.0, sigma)
 
-    assert bench_profile(spec("paper-sim", None)).lidar.noise_sigma_m == BENCH_RANGE_NOISE_SIGMA_M
-    robot = bench_profile(spec("paper-robot", None))
-    assert robot.lidar.noise_sigma_m > 0 and "bench" not in robot.description  # keeps its own
-    assert bench_profile(spec("paper-sim", 0.0)).lidar.noise_sigma_m == 0.0
-    assert bench_profile(spec("paper-robot", 0.05)).lidar.noise_sigma_m == 0.05
-    assert bench_profile(spec("paper-sim", 0.03)).name == "paper-sim"
+    assert bench_noise_sigma_m(spec("paper-sim", None)) == BENCH_RANGE_NOISE_SIGMA_M
+    assert bench_noise_sigma_m(spec("paper-robot", None)) == 0.02  # keeps its own
+    assert bench_noise_sigma_m(spec("paper-sim", 0.0)) == 0.0
+    robot = resolve_spec(spec("paper-robot", 0.05)).profile
+    assert robot.lidar.noise_sigma_m == 0.05 and robot.name == "paper-robot"
+    assert resolve_spec(spec("paper-robot", None)).profile.description == get_profile("paper-robot").description
 
 
 # ------------------------------------------------------------------------- the CLI
@@ -231,11 +232,11 @@ def test_cli_bench_reports_failed_episodes(tmp_path: Path, monkeypatch: pytest.M
 def test_bench_numbers_do_not_depend_on_the_sim_path() -> None:
     """DVW runs on the compiled path in the bench; the plain loop gives the same metrics."""
     from wallfollow.bench.engine import run_episode_spec
-    from wallfollow.runs.episode import run_episode
+    from wallfollow.runs.episode import run
 
     spec = EpisodeSpec(0, WORLDS[0], "dvw", "paper-sim", 3, 20.0, None)
     fast = run_episode_spec(spec)
-    loop = run_episode(spec.world, "dvw", bench_profile(spec), seed=3, duration_s=20.0, engine="loop")
+    loop = run(resolve_spec(spec), engine="loop")
     assert fast.sim_path == "fast" and loop.trace.sim_path == "plain"
     assert fast.steps == len(loop.trace.t_s)
     expected = {**loop.metrics, "range_noise_sigma_m": BENCH_RANGE_NOISE_SIGMA_M}

@@ -1,5 +1,5 @@
-"""run_episode: building a run from names, the corridor against hand-computed numbers,
-determinism, the fast path, and input errors."""
+"""resolve_episode and run: building a run from names, the corridor against
+hand-computed numbers, determinism, the fast path, and input errors."""
 
 from __future__ import annotations
 
@@ -10,7 +10,14 @@ import pytest
 
 from wallfollow.control.dvw import DVWParams
 from wallfollow.errors import ConfigError
-from wallfollow.runs.episode import run_episode
+from wallfollow.runs.episode import run
+from wallfollow.runs.spec import resolve_episode
+
+
+def run_episode(world, controller_name, profile, *, engine="auto", on_step=None, keep_io=False, **kwargs):
+    """The one resolver, then the one runner."""
+    episode = resolve_episode(world, controller_name, profile, **kwargs)
+    return run(episode, engine=engine, on_step=on_step, keep_io=keep_io)
 
 
 def _corridor_speed_mps() -> float:
@@ -138,3 +145,42 @@ def test_result_pickles():
     r = run_episode("corridor", "dvw", "paper-sim", seed=0, duration_s=0.5, keep_io=True)
     back = pickle.loads(pickle.dumps(r))
     assert back.metrics == r.metrics and len(back.scans) == len(r.scans)
+
+
+def test_an_episode_is_checked_once_and_frozen():
+    ep = resolve_episode("corridor", "dvw", "paper-sim", seed=2, duration_s=3.0)
+    assert (ep.side, ep.controller, ep.seed, ep.duration_s, ep.d_wall_m) == ("right", "dvw", 2, 3.0, 0.8)
+    assert ep.compiles and ep.strategies is None and ep.faults == ()
+    with pytest.raises(AttributeError):
+        ep.seed = 3  # type: ignore[misc]
+    assert not resolve_episode("corridor", "dvw-plus", "paper-sim").compiles
+    assert resolve_episode("corridor", None, "paper-sim").controller is None
+
+
+def test_range_noise_replaces_the_profiles_own():
+    ep = resolve_episode("corridor", "dvw", "paper-robot", range_noise_sigma_m=0.05)
+    assert ep.profile.lidar.noise_sigma_m == 0.05 and ep.profile.name == "paper-robot"
+    assert resolve_episode("corridor", "dvw", "paper-robot").profile.lidar.noise_sigma_m == 0.02
+    with pytest.raises(ConfigError) as err:
+        resolve_episode("corridor", "dvw", "paper-robot", range_noise_sigma_m=-0.1)
+    assert err.value.field == "range_noise_sigma_m"
+
+
+def test_strategies_reach_dvw_plus_only():
+    from wallfollow.control.strategies import DVW_PLUS, PAPER
+
+    assert resolve_episode("corridor", "dvw-plus", "paper-sim").strategies == DVW_PLUS
+    ep = resolve_episode("corridor", "dvw-plus", "paper-sim", strategies=PAPER.to_dict())
+    assert ep.strategies == PAPER
+    with pytest.raises(ConfigError) as err:
+        resolve_episode("corridor", "dvw", "paper-sim", strategies=DVW_PLUS)
+    assert err.value.field == "strategies"
+    with pytest.raises(ConfigError) as err:
+        resolve_episode("corridor", None, "paper-sim", params={"kp_d": 1.0})
+    assert err.value.field == "controller"
+
+
+def test_the_runner_refuses_an_episode_without_a_controller():
+    with pytest.raises(ConfigError) as err:
+        run(resolve_episode("corridor", None, "paper-sim", duration_s=1.0))
+    assert err.value.field == "controller"

@@ -9,12 +9,13 @@ import pytest
 from PIL import Image
 
 from wallfollow.runs import plots
-from wallfollow.runs.episode import run_episode
+from wallfollow.runs.episode import run
+from wallfollow.runs.spec import resolve_episode
 
 
 @pytest.fixture(scope="module")
 def episode():
-    return run_episode("scene2", "dvw", "paper-sim", seed=0, duration_s=4.0)
+    return run(resolve_episode("scene2", "dvw", "paper-sim", seed=0, duration_s=4.0))
 
 
 def test_write_plots(episode, tmp_path):

@@ -13,14 +13,15 @@ from rosbags.rosbag2 import Reader  # noqa: E402
 from rosbags.typesys import Stores, get_typestore  # noqa: E402
 
 from wallfollow.errors import ConfigError  # noqa: E402
-from wallfollow.runs.episode import run_episode  # noqa: E402
+from wallfollow.runs.episode import run  # noqa: E402
 from wallfollow.runs.record import TOPICS, write_bag  # noqa: E402
+from wallfollow.runs.spec import resolve_episode  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def episode():
     # paper-robot: 5.5 Hz scans under a 10 Hz loop, so scans and steps differ in number.
-    return run_episode("scene1", "dvw", "paper-robot", seed=0, duration_s=3.0, keep_io=True)
+    return run(resolve_episode("scene1", "dvw", "paper-robot", seed=0, duration_s=3.0), keep_io=True)
 
 
 def _read(path):

@@ -68,7 +68,7 @@ def test_tune_writes_outputs_and_resumes(tmp_path: Path) -> None:
     for name in ("best_params.yaml", "trials.csv", "objective.png", "tune.json", "study.db"):
         assert (out / name).is_file()
     # best_params.yaml is what --params takes.
-    from wallfollow.runs.episode import read_params_file
+    from wallfollow.runs.spec import read_params_file
 
     best = read_params_file(out / "best_params.yaml")
     assert best == pytest.approx(r1.best_params)

@@ -14,20 +14,20 @@ import time
 import traceback
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from ..errors import WallfollowError
 from .grid import EpisodeSpec
-
-if TYPE_CHECKING:
-    from ..runs.profiles import Profile
 
 __all__ = [
     "BENCH_RANGE_NOISE_SIGMA_M",
     "EpisodeFunction",
     "EpisodeOutcome",
     "EpisodeRecord",
-    "bench_profile",
+    "bench_noise_sigma_m",
+    "bench_world",
+    "episode_outcome",
+    "resolve_spec",
     "error_line",
     "run_episode_spec",
     "run_spec",
@@ -126,30 +126,23 @@ def run_spec_with(episode_fn: EpisodeFunction, spec: EpisodeSpec) -> EpisodeReco
     )
 
 
-def bench_profile(spec: EpisodeSpec) -> Profile:
-    """The run profile of ``spec`` with the bench's range noise.
+def bench_noise_sigma_m(spec: EpisodeSpec) -> float:
+    """The lidar range noise (metres, 1 sigma) of ``spec``'s episode.
 
-    ``spec.range_noise_sigma_m`` set: the lidar's ``noise_sigma_m`` becomes that value.
-    ``None``: a profile that already models noise keeps it, a noiseless one (e.g.
-    ``paper-sim``) gets ``BENCH_RANGE_NOISE_SIGMA_M``.
+    ``spec.range_noise_sigma_m`` when set; otherwise the profile's own noise, or
+    ``BENCH_RANGE_NOISE_SIGMA_M`` for a noiseless profile (e.g. ``paper-sim``), so that
+    seeds give different episodes.
     """
     from ..runs.profiles import get_profile
 
-    profile = get_profile(spec.profile)
-    own = float(profile.lidar.noise_sigma_m)
-    sigma = spec.range_noise_sigma_m
-    if sigma is None:
-        sigma = own if own > 0.0 else BENCH_RANGE_NOISE_SIGMA_M
-    if sigma == own:
-        return profile
-    lidar = dataclasses.replace(profile.lidar, noise_sigma_m=float(sigma))
-    return dataclasses.replace(
-        profile, lidar=lidar, description=f"{profile.description}; range noise sigma {sigma:g} m (bench)"
-    )
+    if spec.range_noise_sigma_m is not None:
+        return float(spec.range_noise_sigma_m)
+    own = float(get_profile(spec.profile).lidar.noise_sigma_m)
+    return own if own > 0.0 else BENCH_RANGE_NOISE_SIGMA_M
 
 
 @functools.lru_cache(maxsize=32)
-def _world(name_or_path: str) -> Any:
+def bench_world(name_or_path: str) -> Any:
     """The world, loaded once per worker process.
 
     Parsing a world's YAML took about half of a compiled DVW episode's time in the bench
@@ -161,24 +154,42 @@ def _world(name_or_path: str) -> Any:
     return load_world(name_or_path)
 
 
+def resolve_spec(spec: EpisodeSpec, **extra: Any) -> Any:
+    """The ``Episode`` of ``spec`` (``resolve_episode`` with the bench's world cache and
+    range noise); ``extra`` goes to the resolver (params, strategies, faults)."""
+    from ..runs.spec import resolve_episode
+
+    return resolve_episode(
+        bench_world(spec.world),
+        spec.controller,
+        spec.profile,
+        seed=spec.seed,
+        duration_s=spec.duration_s,
+        range_noise_sigma_m=bench_noise_sigma_m(spec),
+        **extra,
+    )
+
+
+def episode_outcome(result: Any, **extra_metrics: Any) -> EpisodeOutcome:
+    """An ``EpisodeOutcome`` of a finished ``EpisodeResult``: its metrics plus the range
+    noise it ran with and ``extra_metrics``."""
+    metrics = dict(result.metrics)
+    metrics["range_noise_sigma_m"] = float(result.profile.lidar.noise_sigma_m)
+    metrics.update(extra_metrics)
+    trace = result.trace
+    return EpisodeOutcome(metrics=metrics, steps=int(len(trace.t_s)), sim_path=str(trace.sim_path))
+
+
 def run_episode_spec(spec: EpisodeSpec) -> EpisodeOutcome:
     """Run one episode for real; raises whatever the episode raises.
 
-    ``run_episode(..., engine="auto")`` runs a controller that has a compiled episode
-    path (DVW) on it and every other controller on the Python ``Simulation`` loop; both
-    give the same trace, so the choice changes the speed, never the numbers. The trace
-    says which path ran (``sim_path``).
+    The runner takes the compiled episode path for DVW and the Python ``Simulation``
+    loop for every other controller; both give the same trace, so the choice changes
+    the speed, never the numbers. The trace says which path ran (``sim_path``).
     """
-    from ..runs.episode import run_episode
+    from ..runs.episode import run
 
-    profile = bench_profile(spec)
-    result = run_episode(
-        _world(spec.world), spec.controller, profile, seed=spec.seed, duration_s=spec.duration_s, engine="auto"
-    )
-    metrics = dict(result.metrics)
-    metrics["range_noise_sigma_m"] = float(profile.lidar.noise_sigma_m)
-    trace = result.trace
-    return EpisodeOutcome(metrics=metrics, steps=int(len(trace.t_s)), sim_path=str(trace.sim_path))
+    return episode_outcome(run(resolve_spec(spec)))
 
 
 def warm_up(specs: Sequence[Any], episode_fn: Callable[[Any], Any] | None = None) -> None:
@@ -200,7 +211,9 @@ def warm_up(specs: Sequence[Any], episode_fn: Callable[[Any], Any] | None = None
             continue
         seen.add(spec.controller)
         try:
-            step_s = bench_profile(spec).dt_s
+            from ..runs.profiles import get_profile
+
+            step_s = get_profile(spec.profile).dt_s
             (episode_fn or run_episode_spec)(dataclasses.replace(spec, duration_s=step_s))
         except Exception:  # noqa: BLE001 - the episode itself will report it
             pass

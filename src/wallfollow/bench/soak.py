@@ -1,7 +1,8 @@
 """A soak run: hours of simulated time with faults, streamed to disk, memory watched.
 
 ``run_soak`` drives one long episode (no lap stop, no collision stop: every contact is
-counted) through ``Simulation.run(..., sink=TraceSink(...))``, so the trace is on disk
+counted) through the runner with a sink (``run(episode, sink=TraceSink(...))``, on the
+Python loop), so the trace is on disk
 and only one chunk is in memory. With ``trace_memory=True`` it samples
 ``tracemalloc``'s current traced size after every chunk; ``memory_growth_bytes`` then
 says how fast the traced memory rose, per chunk, once it had settled (the first
@@ -103,32 +104,22 @@ def run_soak(
     ``TraceSink`` (the tests pass a deliberately leaky one to show the memory check
     catches it).
     """
-    from ..control.registry import make_controller
-    from ..runs.profiles import get_profile
-    from ..sim.lidar import Lidar
-    from ..sim.simulation import TRACE_COLUMNS, Simulation
+    from ..runs.episode import run
+    from ..runs.spec import resolve_episode
+    from ..sim.simulation import TRACE_COLUMNS
     from ..sim.tracesink import TraceSink
-    from ..sim.world import load_world
 
-    prof = get_profile(profile)
-    w = load_world(world)
-    side = w.side or "right"
-    params = prof.dvw_params(side)
-    controller = make_controller("dvw", side=side, dvw_params=params)
-    sim = Simulation(
-        w,
-        prof.robot,
-        Lidar(prof.lidar),
-        controller,
-        dt_s=prof.dt_s,
-        scan_period_s=prof.scan_period_s,
-        rng=np.random.default_rng(seed),
-        side=side,
-        d_wall_m=params.d_wall_m,
+    episode = resolve_episode(
+        world,
+        "dvw",
+        profile,
+        seed=seed,
+        duration_s=duration_s,
+        faults=default_soak_faults() if faults is None else tuple(faults),
         stop_at_lap=False,
         stop_on_collision=False,
-        faults=default_soak_faults() if faults is None else tuple(faults),
     )
+    prof = episode.profile
     samples: list[int] = []
 
     def probe(_sink: Any) -> None:
@@ -143,7 +134,7 @@ def run_soak(
     t0 = time.perf_counter()
     try:
         with factory(out_csv, chunk_rows=chunk_rows, overwrite=overwrite, on_chunk=probe if trace_memory else None) as sink:
-            tail = sim.run(duration_s, sink=sink)
+            tail = run(episode, sink=sink).trace
     finally:
         if started:
             tracemalloc.stop()

@@ -42,7 +42,15 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError
-from .engine import EpisodeOutcome, EpisodeRecord, bench_profile, run_spec_with, warm_up
+from .engine import (
+    EpisodeOutcome,
+    EpisodeRecord,
+    bench_world,
+    episode_outcome,
+    resolve_spec,
+    run_spec_with,
+    warm_up,
+)
 from .grid import EpisodeSpec, seed_list
 
 __all__ = [
@@ -134,22 +142,15 @@ def build_stress_grid(
 
 # ------------------------------------------------------------------------- workers
 def _stress_episode(spec: EpisodeSpec) -> EpisodeOutcome:
-    from ..runs.episode import run_episode
+    from ..runs.episode import run
     from ..sim.faults import fault_from_level
-    from ..sim.world import load_world
 
     if not isinstance(spec, StressSpec):
         raise TypeError(f"expected a StressSpec, got {type(spec).__name__}")
-    profile = bench_profile(spec)
-    world = load_world(spec.world)
-    fault = fault_from_level(spec.fault, spec.level, side=getattr(world, "side", None) or "right")
-    result = run_episode(world, spec.controller, profile, seed=spec.seed, duration_s=spec.duration_s, faults=[fault])
-    metrics = dict(result.metrics)
-    metrics["range_noise_sigma_m"] = float(profile.lidar.noise_sigma_m)
-    metrics["fault"] = spec.fault
-    metrics["fault_level"] = float(spec.level)
-    trace = result.trace
-    return EpisodeOutcome(metrics=metrics, steps=int(len(trace.t_s)), sim_path=str(trace.sim_path))
+    side = getattr(bench_world(spec.world), "side", None) or "right"
+    fault = fault_from_level(spec.fault, spec.level, side=side)
+    result = run(resolve_spec(spec, faults=[fault]))
+    return episode_outcome(result, fault=spec.fault, fault_level=float(spec.level))
 
 
 def run_stress_spec(spec: EpisodeSpec) -> EpisodeRecord:

@@ -1,53 +1,34 @@
-"""Run one episode from names: a world, a controller, a profile and a seed.
+"""The one episode runner: ``run(episode) -> EpisodeResult``.
 
-``run_episode`` is what ``wallfollow run`` and the benchmark's workers call. It builds
-the world, the lidar, the robot and the controller, runs the simulation and returns the
-trace with its metrics. Everything it takes and returns is plain, picklable data, and
-the module imports only numpy at import time (the simulator and the controllers are
-imported inside the function), so a process-pool worker can import it cheaply.
+``run`` takes an ``Episode`` (``wallfollow.runs.spec.resolve_episode`` builds and checks
+it) and simulates it on one of two paths that give the same trace bit for bit
+(``tests/runs/test_compiled.py``):
 
-Resolution rules (also in ``docs/reproduction.md``):
+* the compiled episode (``wallfollow.runs.compiled``) for the paper's ``dvw`` when
+  nothing needs the Python loop;
+* the Python loop, ``wallfollow.sim.Simulation``, with the controller the registry
+  builds, for everything else: another controller, faults, a per-step callback, the
+  scans and commands kept for ``--record``, or a trace streamed to a sink (the soak).
 
-* **side**: the ``side`` argument, else the side in a ``params`` mapping, else the
-  world's default side, else ``"right"``. A ``DVWParams`` object must agree with an
-  explicit ``side``.
-* **start**: the ``start`` argument, else the world's start pose.
-* **DVW parameters**: the paper's defaults, then the profile's (``v_max_mps``, the
-  robot's axle, the side, any overrides), then the caller's ``params`` mapping (e.g. a
-  ``--params`` YAML); a ``DVWParams`` object is used as it is. This holds for ``dvw``
-  and ``dvw-plus``; the baselines take no ``params`` (passing some is an error rather
-  than being silently ignored).
-* **randomness**: one ``np.random.default_rng(seed)`` drives the lidar noise, the
-  dropouts and the wheel slip; same inputs and seed, same trace, bit for bit.
+Everything it takes and returns is plain, picklable data, and the module imports only
+numpy at import time (the simulator and the controllers are imported inside ``run``),
+so a process-pool worker can import it cheaply.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from ..errors import ConfigError
 from .metrics import compute_metrics, json_safe
-from .profiles import Profile, get_profile
+from .profiles import Profile
+from .spec import Episode
 
-__all__ = ["DEFAULT_DURATION_S", "DVW_PARAMS_CONTROLLERS", "ENGINES", "EpisodeResult", "ObservedController", "read_params_file", "run_episode"]
+__all__ = ["ENGINES", "EpisodeResult", "ObservedController", "run"]
 
-#: Default episode length limit, seconds: a lap of scene 1 at the robot profile's
-#: ~0.3 m/s mean speed takes about 250 s; a completed lap ends the episode earlier.
-DEFAULT_DURATION_S = 400.0
-
-#: The wall distance the true-wall error is measured against for a controller whose
-#: parameters do not say (the paper's d_w).
-DEFAULT_D_WALL_M = 0.8
 ENGINES = ("auto", "loop", "fast")
-#: The controllers built from ``DVWParams`` (and so the ones ``params`` applies to). The
-#: compiled fast path runs the paper's ``dvw`` only.
-DVW_PARAMS_CONTROLLERS = ("dvw", "dvw-plus")
 
 StepCallback = Callable[[int], None]
 
@@ -69,6 +50,7 @@ class EpisodeResult:
         scans: the distinct scans the controller received, in order, and
         commands: the command of every step (both only when ``keep_io=True``; empty
             otherwise), for ``--record``.
+        episode: the episode that ran.
     """
 
     trace: Any
@@ -78,13 +60,14 @@ class EpisodeResult:
     controller: str
     scans: tuple[Any, ...] = field(default=(), repr=False)
     commands: tuple[Any, ...] = field(default=(), repr=False)
+    episode: Episode | None = field(default=None, repr=False)
 
 
 class ObservedController:
     """Wraps a controller: calls ``on_step(k)`` before each step ``k`` and, with
     ``keep_io``, keeps the distinct scans it is given (the same object again when the
     lidar is slower than the control loop counts once) and every command it returns.
-    Transparent otherwise: same commands, same state."""
+    Transparent otherwise: same commands, same state, same mode names."""
 
     def __init__(self, inner: Any, *, on_step: StepCallback | None = None, keep_io: bool = False) -> None:
         self.inner = inner
@@ -93,6 +76,11 @@ class ObservedController:
         self.scans: list[Any] = []
         self.commands: list[Any] = []
         self.steps = 0
+
+    @property
+    def mode_names(self) -> tuple[str, ...] | None:
+        """The wrapped controller's declared mode names (``None`` if it declares none)."""
+        return getattr(self.inner, "mode_names", None)
 
     def reset(self) -> None:
         self.inner.reset()
@@ -112,22 +100,6 @@ class ObservedController:
         return command
 
 
-def _resolve_side(side: str | None, params: Any, world: Any) -> str:
-    from ..control.dvw import DVWParams
-
-    if isinstance(params, Mapping) and side is None and params.get("side") is not None:
-        side = params["side"]
-    if isinstance(params, DVWParams):
-        if side is not None and side != params.side:
-            raise ConfigError(f"side {side!r} disagrees with the params' side {params.side!r}", field="side")
-        side = params.side
-    if side is None:
-        side = getattr(world, "side", None) or "right"
-    if side not in ("right", "left"):
-        raise ConfigError(f"must be 'right' or 'left', got {side!r}", field="side")
-    return str(side)
-
-
 def _params_dict(params: Any) -> dict[str, Any] | None:
     """A controller's parameters as plain data, for ``metrics.json``."""
     if params is None:
@@ -141,193 +113,131 @@ def _params_dict(params: Any) -> dict[str, Any] | None:
     return None
 
 
-def read_params_file(path: str | Path) -> dict[str, Any]:
-    """The mapping in a ``--params`` YAML file (keys are checked by ``DVWParams``).
+def make_episode_controller(episode: Episode) -> Any:
+    """The controller of ``episode``, built by the registry from its checked values."""
+    from ..control.registry import make_controller
 
-    Raises:
-        ConfigError: ``source`` = the file, when it is missing, not YAML, empty or not a
-            mapping.
-    """
-    from ..sim.world import read_yaml
+    prof = episode.profile
+    return make_controller(
+        episode.controller,
+        side=episode.side,
+        v_max_mps=prof.v_max_mps,
+        axle_m=float(prof.robot.axle_m),
+        dvw_params=episode.dvw_params,
+        strategies=episode.strategies,
+        dt_s=prof.dt_s,
+    )
 
-    data = read_yaml(path)
-    if not isinstance(data, Mapping):
-        raise ConfigError(f"expected a mapping of DVWParams keys, got {type(data).__name__}", source=str(path))
-    return dict(data)
+
+def uses_compiled_path(episode: Episode, *, on_step: Any = None, keep_io: bool = False, sink: Any = None) -> bool:
+    """True when ``run`` with these arguments takes the compiled path (``engine="auto"``)."""
+    return episode.compiles and on_step is None and not keep_io and sink is None
 
 
-def run_episode(
-    world: Any,
-    controller_name: str,
-    profile: str | Profile,
+def run(
+    episode: Episode,
     *,
-    seed: int,
-    duration_s: float = DEFAULT_DURATION_S,
-    side: str | None = None,
-    start: Any = None,
-    params: Any = None,
-    params_source: str | None = None,
-    unknown_is_free: bool = False,
     on_step: StepCallback | None = None,
     keep_io: bool = False,
+    sink: Any = None,
     engine: str = "auto",
-    faults: Any = (),
 ) -> EpisodeResult:
-    """Simulate one episode and compute its metrics.
+    """Simulate ``episode`` and compute its metrics.
 
     Args:
-        world: a ``World``, a built-in world name or a path to a world / map_server YAML.
-        controller_name: a ``wallfollow.control.registry.CONTROLLERS`` name.
-        profile: a ``Profile`` or a built-in profile name (``paper-sim``,
-            ``paper-robot``).
-        seed: seeds the one ``np.random.Generator`` of the run (int >= 0).
-        duration_s: the episode's time limit, seconds (> 0); a collision or a
-            completed lap ends it earlier.
-        side: ``"right"`` / ``"left"``; see the module docstring for the default.
-        start: ``(x_m, y_m, yaw_rad)``, default the world's start pose.
-        params: ``dvw`` and ``dvw-plus`` only: a ``DVWParams``, or a mapping of ``DVWParams`` keys
-            applied on top of the profile (``params_source`` names its file in errors),
-            or the path of a YAML file holding such a mapping.
-        unknown_is_free: for map_server maps given by path: unknown cells are free.
+        episode: from ``resolve_episode``; it must name a controller.
         on_step: called with the step index before every control step (progress).
         keep_io: keep the scans the controller saw and its commands in
             ``EpisodeResult.scans`` / ``.commands`` (for ``--record``).
+        sink: stream the trace to it (``Simulation.run``'s ``sink``, e.g. a
+            ``TraceSink``); the returned trace then holds the last chunk only.
         engine: ``"loop"`` (the Python ``Simulation``), ``"fast"`` (the compiled
-            episode, ``dvw`` only, no ``on_step``/``keep_io``) or ``"auto"`` (fast
-            when it can be used). Both give the same trace (``tests/sim/test_fast.py``).
-        faults: ``wallfollow.sim.faults.Fault`` objects for the ``Simulation``; the
-            fast path has no fault hooks, so ``"auto"`` runs the loop when there are
-            any (and ``"fast"`` is refused).
+            episode; ``dvw`` only, without faults, ``on_step``, ``keep_io`` or a sink)
+            or ``"auto"`` (fast whenever it can be used).
 
     Raises:
-        ConfigError: naming the field for a bad world, controller, profile, side,
-            start pose (in or touching a wall), seed, duration or params.
+        ConfigError: ``field="engine"`` for an unknown engine or ``"fast"`` where it
+            cannot run, ``field="controller"`` for an episode without a controller.
     """
-    from ..control.dvw import DVWParams
-    from ..control.registry import make_controller
-    from ..sim.lidar import Lidar
-    from ..sim.pose import as_pose
-    from ..sim.simulation import Simulation
-    from ..sim.world import World, load_world
-
-    prof = get_profile(profile)
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ConfigError(f"must be an integer >= 0, got {seed!r}", field="seed")
-    if isinstance(duration_s, bool) or not isinstance(duration_s, (int, float)) or not (
-        math.isfinite(duration_s) and duration_s > 0
-    ):
-        raise ConfigError(f"must be a finite number > 0, got {duration_s!r}", field="duration_s")
-    if start is not None:
-        try:
-            start = as_pose(start)
-        except ValueError as exc:
-            raise ConfigError(str(exc), field="start") from None
-    if not isinstance(world, World):
-        world = load_world(str(world) if isinstance(world, Path) else world, unknown_is_free=unknown_is_free, start=start)
-    if start is None:
-        start = world.start
-    if start is None:
-        raise ConfigError(f"world {world.name!r} has no start pose; give one (--start X,Y,YAW)", field="start")
-
-    if isinstance(params, (str, Path)):
-        params, params_source = read_params_file(params), str(params)
-    run_side = _resolve_side(side, params, world)
-    dvw_params = None
-    if controller_name in DVW_PARAMS_CONTROLLERS:
-        if isinstance(params, DVWParams):
-            dvw_params = params
-        elif params is None or isinstance(params, Mapping):
-            user = {k: v for k, v in (params or {}).items() if k != "side"}
-            dvw_params = prof.dvw_params(run_side, user, source=params_source)
-        else:
-            raise ConfigError(f"expected DVWParams or a mapping, got {type(params).__name__}", field="params")
-    elif params is not None:
-        raise ConfigError(
-            f"controller {controller_name!r} takes no params (only {' and '.join(DVW_PARAMS_CONTROLLERS)} read DVWParams)",
-            source=params_source,
-            field="params",
-        )
     if engine not in ENGINES:
         raise ConfigError(f"expected one of {', '.join(ENGINES)}, got {engine!r}", field="engine")
-    from ..sim.faults import check_faults
-
-    faults = check_faults(faults)
-    can_fast = controller_name == "dvw" and on_step is None and not keep_io and not faults
+    if episode.controller is None:
+        raise ConfigError("the episode names no controller to run", field="controller")
+    can_fast = uses_compiled_path(episode, on_step=on_step, keep_io=keep_io, sink=sink)
     if engine == "fast" and not can_fast:
-        raise ConfigError("the fast path runs dvw only, without on_step, keep_io or faults", field="engine")
-    rng = np.random.default_rng(int(seed))
+        raise ConfigError("the fast path runs dvw only, without on_step, keep_io, a sink or faults", field="engine")
+    prof = episode.profile
     scans: tuple[Any, ...] = ()
     commands: tuple[Any, ...] = ()
+    params = episode.dvw_params
     if can_fast and engine != "loop":
-        from ..sim.fast import run_fast
+        from .compiled import run_fast
 
-        ctrl_params: Any = dvw_params
-        d_wall_m = float(dvw_params.d_wall_m)
         trace = run_fast(
-            world,
+            episode.world,
             prof.robot,
             prof.lidar,
-            dvw_params,
-            duration_s=float(duration_s),
-            seed=rng,
+            episode.dvw_params,
+            duration_s=episode.duration_s,
+            seed=episode.rng(),
             dt_s=prof.dt_s,
             scan_period_s=prof.scan_period_s,
-            start=start,
-            side=run_side,
-            d_wall_m=d_wall_m,
+            start=episode.start,
+            side=episode.side,
+            d_wall_m=episode.d_wall_m,
+            stop_at_lap=episode.stop_at_lap,
+            stop_on_collision=episode.stop_on_collision,
         )
     else:
-        inner = make_controller(
-            controller_name,
-            side=run_side,
-            v_max_mps=prof.v_max_mps,
-            axle_m=float(prof.robot.axle_m),
-            dvw_params=dvw_params,
-            dt_s=prof.dt_s,
-        )
+        from ..sim.lidar import Lidar
+        from ..sim.simulation import Simulation
+
+        inner = make_episode_controller(episode)
+        params = getattr(inner, "params", None)
         controller = ObservedController(inner, on_step=on_step, keep_io=keep_io)
-        ctrl_params = getattr(inner, "params", None)
-        d_wall_m = float(getattr(ctrl_params, "d_wall_m", DEFAULT_D_WALL_M))
         sim = Simulation(
-            world,
+            episode.world,
             prof.robot,
             Lidar(prof.lidar),
             controller,
             dt_s=prof.dt_s,
             scan_period_s=prof.scan_period_s,
-            rng=rng,
-            start=start,
-            side=run_side,
-            d_wall_m=d_wall_m,
-            faults=faults,
+            rng=episode.rng(),
+            start=episode.start,
+            side=episode.side,
+            d_wall_m=episode.d_wall_m,
+            stop_at_lap=episode.stop_at_lap,
+            stop_on_collision=episode.stop_on_collision,
+            faults=episode.faults,
         )
-        trace = sim.run(float(duration_s))
+        trace = sim.run(episode.duration_s, sink=sink)
         scans = tuple(controller.scans)
         commands = tuple(controller.commands)
 
     metrics = compute_metrics(trace)
     metrics.update(
         {
-            "world": world.name,
-            "world_source": getattr(world, "source", None),
-            "controller": controller_name,
+            "world": episode.world.name,
+            "world_source": getattr(episode.world, "source", None),
+            "controller": episode.controller,
             "profile": prof.name,
-            "seed": int(seed),
-            "side": run_side,
-            "start": [float(v) for v in start],
-            "d_wall_m": d_wall_m,
-            "duration_limit_s": float(duration_s),
-            "params": _params_dict(ctrl_params),
-            "faults": [repr(f) for f in faults],
+            "seed": episode.seed,
+            "side": episode.side,
+            "start": [float(v) for v in episode.start],
+            "d_wall_m": episode.d_wall_m,
+            "duration_limit_s": episode.duration_s,
+            "params": _params_dict(params),
+            "faults": [repr(f) for f in episode.faults],
             "profile_settings": prof.to_dict(),
         }
     )
     return EpisodeResult(
         trace=trace,
         metrics=json_safe(metrics),
-        world=world,
+        world=episode.world,
         profile=prof,
-        controller=controller_name,
+        controller=episode.controller,
         scans=scans,
         commands=commands,
+        episode=episode,
     )

@@ -21,13 +21,20 @@ optimiser treats the three conditions as constraints.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ..bench.engine import EpisodeOutcome, EpisodeRecord, bench_profile, run_spec_with
+from ..bench.engine import (
+    EpisodeOutcome,
+    EpisodeRecord,
+    episode_outcome,
+    resolve_spec,
+    run_spec_with,
+)
 from ..bench.grid import EpisodeSpec
 
 __all__ = [
@@ -37,7 +44,6 @@ __all__ = [
     "TUNABLE_CONTROLLERS",
     "TrialSpec",
     "episode_score",
-    "run_composed_episode",
     "run_trial_episode",
     "run_trial_spec",
     "trial_value",
@@ -66,80 +72,26 @@ class TrialSpec(EpisodeSpec):
     strategies_json: str = ""
 
 
-def _metrics_extra(metrics: dict[str, Any], spec: TrialSpec, noise: float) -> dict[str, Any]:
-    metrics["range_noise_sigma_m"] = noise
-    metrics["trial_params"] = dict(spec.params_items)
-    return metrics
-
-
-def run_composed_episode(
-    world: Any, profile: Any, params: Mapping[str, Any], strategies: Any, *, seed: int, duration_s: float
-) -> Any:
-    """Run a strategy-composed DVW controller on the plain ``Simulation`` loop.
-
-    ``wallfollow.runs.episode.run_episode`` hands parameters only to ``dvw`` (and
-    runs it on the compiled path, which compiles the paper's step); this is the same
-    episode for ``DVWController(params, strategies)``. Returns ``(trace, metrics)``.
-    """
-    import numpy as np
-
-    from ..control.dvw import DVWController
-    from ..runs.metrics import compute_metrics, json_safe
-    from ..sim.lidar import Lidar
-    from ..sim.simulation import Simulation
-    from ..sim.world import World, load_world
-
-    if not isinstance(world, World):
-        world = load_world(world)
-    side = getattr(world, "side", None) or "right"
-    dvw_params = profile.dvw_params(side, {k: v for k, v in params.items() if k != "side"})
-    controller = DVWController(dvw_params, strategies, dt_s=profile.dt_s)
-    sim = Simulation(
-        world,
-        profile.robot,
-        Lidar(profile.lidar),
-        controller,
-        dt_s=profile.dt_s,
-        scan_period_s=profile.scan_period_s,
-        rng=np.random.default_rng(int(seed)),
-        start=world.start,
-        side=side,
-        d_wall_m=dvw_params.d_wall_m,
-    )
-    trace = sim.run(float(duration_s))
-    metrics = compute_metrics(trace)
-    metrics.update({"world": world.name, "profile": profile.name, "seed": int(seed), "side": side,
-                    "d_wall_m": dvw_params.d_wall_m, "params": dvw_params.to_dict()})  # fmt: skip
-    return trace, json_safe(metrics)
-
-
 def run_trial_episode(spec: TrialSpec) -> EpisodeOutcome:
     """Run one tuning episode for real (raises what the episode raises).
 
-    ``dvw`` with the paper's strategies goes through ``run_episode`` (the compiled
-    fast path); anything else runs ``run_composed_episode`` on the plain loop.
+    ``dvw`` runs the paper's controller (on the compiled path) with the trial's
+    parameters; ``dvw-plus``, or any ``strategies_json`` that is not the paper's bundle,
+    composes those strategies (default the preset) with them. Both go through the one
+    resolver and runner, so the side and every parameter reach the controller as they
+    do in ``wallfollow run``.
     """
-    from ..control.strategies import PRESETS, Strategies
+    from ..control.strategies import PAPER, Strategies
+    from ..runs.episode import run
 
-    profile = bench_profile(spec)
-    params = dict(spec.params_items)
+    controller, strategies = spec.controller, None
     if spec.strategies_json:
+        # A bundle of the paper's strategies is the paper's controller.
         strategies = Strategies.from_dict(json.loads(spec.strategies_json), source="strategies_json")
-    else:
-        strategies = PRESETS[TUNABLE_CONTROLLERS[spec.controller]]
-    noise = float(profile.lidar.noise_sigma_m)
-    if strategies.is_paper:
-        from ..runs.episode import run_episode
-
-        result = run_episode(
-            spec.world, "dvw", profile, seed=spec.seed, duration_s=spec.duration_s, params=params, engine="auto"
-        )
-        metrics = _metrics_extra(dict(result.metrics), spec, noise)
-        return EpisodeOutcome(metrics=metrics, steps=len(result.trace.t_s), sim_path=str(result.trace.sim_path))
-    trace, metrics = run_composed_episode(
-        spec.world, profile, params, strategies, seed=spec.seed, duration_s=spec.duration_s
-    )
-    return EpisodeOutcome(metrics=_metrics_extra(metrics, spec, noise), steps=len(trace.t_s), sim_path=str(trace.sim_path))
+        controller, strategies = ("dvw", None) if strategies == PAPER else ("dvw-plus", strategies)
+    params = dict(spec.params_items)
+    episode = resolve_spec(dataclasses.replace(spec, controller=controller), params=params, strategies=strategies)
+    return episode_outcome(run(episode), trial_params=params)
 
 
 def run_trial_spec(spec: TrialSpec) -> EpisodeRecord:
