@@ -19,7 +19,9 @@ BASELINES = ["two-beam-pd", "switching", "fsm", "fuzzy"]
 
 def simulate(name: str, world, start, side: str, duration_s: float):  # type: ignore[no-untyped-def]
     prof = get_profile("paper-sim")
-    ctrl = make_controller(name, side=side, v_max_mps=prof.v_max_mps, axle_m=float(prof.robot.axle_m))
+    ctrl = make_controller(
+        name, side=side, v_max_mps=prof.v_max_mps, axle_m=float(prof.robot.axle_m), dt_s=prof.dt_s
+    )
     sim = Simulation(world, prof.robot, Lidar(prof.lidar), ctrl, dt_s=prof.dt_s,
                      scan_period_s=prof.scan_period_s, rng=np.random.default_rng(0), start=start,
                      side=side, d_wall_m=0.8)

@@ -14,7 +14,6 @@ from wallfollow import LaserScan
 from wallfollow.control.baselines.common import (
     BaselineParams,
     CachedController,
-    check_side,
     fit_side_wall,
     front_clearance,
     nearest_known,
@@ -133,8 +132,12 @@ def test_same_scan_returns_the_cached_command_and_dt_from_stamps() -> None:
     assert cmd.v_right_mps - cmd.v_left_mps == pytest.approx(-0.25 * 0.3)
 
 
-def test_check_side() -> None:
-    assert check_side("right") == 1.0 and check_side("left") == -1.0
-    with pytest.raises(ConfigError) as info:
-        check_side("both")
-    assert info.value.field == "side"
+def test_side_is_checked_and_a_right_wall_is_the_canonical_frame() -> None:
+    scan = straight_wall_scan(0.8, 0.0, "right", range_max_m=5.0)
+    raw = (scan.angles_rad() + math.pi) % (2.0 * math.pi) - math.pi
+    np.testing.assert_array_equal(_Probe("right").view(scan).angles_rad, raw)  # mirror +1
+    np.testing.assert_array_equal(_Probe("left").view(scan).angles_rad, -raw)  # mirror -1
+    for bad in ("both", "RIGHT", None, -1.0):
+        with pytest.raises(ConfigError) as info:
+            BaselineParams(side=bad)  # type: ignore[arg-type]
+        assert info.value.field == "side"

@@ -46,6 +46,7 @@ def _as_tuple(cmd: Command) -> tuple[object, ...]:
 def test_is_a_controller() -> None:
     assert isinstance(DVWController(), Controller)
     assert DVWController().params == DVWParams()
+    assert DVWController.mode_names == core.MODE_NAMES
     with pytest.raises(TypeError):
         DVWController({"side": "left"})  # type: ignore[arg-type]
 

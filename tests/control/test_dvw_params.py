@@ -226,3 +226,33 @@ def test_to_vector_layout() -> None:
     assert vec[core.P_R_SAFE] == 0.3 and vec[core.P_D_EFFECT] == 5.0 and vec[core.P_AXLE] == 0.3
     assert DVWParams().to_vector()[core.P_SIDE] == -1.0
     assert len(core.PARAM_NAMES) == core.P_SIZE
+
+
+def test_params_have_their_own_module_re_exported_where_users_import_them() -> None:
+    import wallfollow
+    from wallfollow.control import dvw, dvw_params
+
+    assert wallfollow.DVWParams is dvw.DVWParams is dvw_params.DVWParams
+    assert dvw.beam_tables is dvw_params.beam_tables and dvw.BeamTables is dvw_params.BeamTables
+
+
+def test_the_two_dvw_controllers_do_not_import_each_other() -> None:
+    import ast
+    from pathlib import Path
+
+    import wallfollow.control as control
+
+    def imported(module: str) -> set[str]:
+        tree = ast.parse((Path(control.__file__).parent / f"{module}.py").read_text(encoding="utf-8"))
+        out: set[str] = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                out.add((node.module or "").rsplit(".", 1)[-1])
+                out.update(a.name for a in node.names)
+            elif isinstance(node, ast.Import):
+                out.update(a.name.rsplit(".", 1)[-1] for a in node.names)
+        return out
+
+    assert "dvw_plus" not in imported("dvw") and "strategies" not in imported("dvw")
+    assert "dvw" not in imported("dvw_plus")
+    assert not {"dvw", "dvw_plus", "strategies"} & imported("dvw_params")

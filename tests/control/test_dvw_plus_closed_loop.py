@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from wallfollow.control import strategies as st
-from wallfollow.control.dvw import DVWController
+from wallfollow.control.dvw_plus import DVWPlusController
 from wallfollow.runs.profiles import get_profile
 from wallfollow.sim import Lidar, Simulation, World
 
@@ -24,7 +24,7 @@ NO_APPROACH = st.DVW_PLUS.replace(lost_wall=st.ArcRecovery(approach_v_mps=0.0))
 def _run(world: World, strategies: st.Strategies, start: tuple[float, float, float], duration_s: float, **params: float):
     p = PROFILE.dvw_params("right", params)
     sim = Simulation(
-        world, PROFILE.robot, Lidar(PROFILE.lidar), DVWController(p, strategies, dt_s=PROFILE.dt_s),
+        world, PROFILE.robot, Lidar(PROFILE.lidar), DVWPlusController(p, strategies, dt_s=PROFILE.dt_s),
         dt_s=PROFILE.dt_s, scan_period_s=PROFILE.scan_period_s, rng=np.random.default_rng(0),
         start=start, side="right", d_wall_m=p.d_wall_m,
     )  # fmt: skip

@@ -11,8 +11,18 @@ from hypothesis import strategies as hs
 
 from wallfollow import DVWController, DVWParams, LaserScan
 from wallfollow.control import strategies as st
+from wallfollow.control.dvw_plus import DVWPlusController
 from wallfollow.control.registry import make_controller
 from wallfollow.errors import ConfigError
+
+SHARED = {"side": "right", "v_max_mps": 1.0, "axle_m": 0.3}
+
+
+def plus(
+    strategies: st.Strategies = st.DVW_PLUS, params: DVWParams | None = None, dt_s: float = 0.1
+) -> DVWPlusController:
+    """A composed controller at the paper's 0.1 s step."""
+    return DVWPlusController(params if params is not None else DVWParams(), strategies, dt_s=dt_s)
 
 
 def _wall_scan(d_m: float = 0.8, stamp_s: float | None = None, side: str = "right", tilt_rad: float = 0.0) -> LaserScan:
@@ -88,12 +98,32 @@ def test_too_few_points_is_no_fit() -> None:
 
 
 # ---------------------------------------------------------------------- speed
+def _points_scan(ranges: dict[float, float]) -> LaserScan:
+    """A 360-beam, 1-degree scan that sees nothing but the given ``{degrees: range}``."""
+    r = np.full(360, np.inf)
+    for deg, rng in ranges.items():
+        r[round(deg) + 180] = rng
+    return LaserScan(-math.pi, math.radians(1.0), r, 0.05, 5.0)
+
+
 def test_corridor_ignores_the_followed_wall_and_sees_what_is_ahead() -> None:
-    xs = [0.5, 1.0, 2.0, 3.0]
-    ys = [-0.8, -0.8, -0.8, -0.8]
-    assert st.corridor_clearance(xs, ys, 0.32, 5.0) == 5.0
-    assert st.corridor_clearance([*xs, 2.5], [*ys, 0.1], 0.32, 5.0) == 2.5
-    assert st.corridor_clearance([-1.0], [0.0], 0.32, 5.0) == 5.0  # behind the robot
+    # A right wall at y = -0.8 seen by four beams; the corridor is |y| <= 0.32.
+    wall = {a: 0.8 / math.sin(math.radians(-a)) for a in (-60.0, -45.0, -30.0, -15.0)}
+    beside = _points_scan(wall)
+    free, y = st.corridor_clearance(beside, *st.cone_beams(beside, 90.0), 0.32, 5.0)
+    assert free == 5.0 and math.isnan(y)
+    ahead = _points_scan({**wall, 2.0: 2.5})  # a point 2.5 m away, 0.087 m to the left
+    free, y = st.corridor_clearance(ahead, *st.cone_beams(ahead, 90.0), 0.32, 5.0)
+    assert free == pytest.approx(2.5 * math.cos(math.radians(2.0)))
+    assert y == pytest.approx(2.5 * math.sin(math.radians(2.0)))
+    behind = _points_scan({179.0: 1.0})  # behind the robot: x < 0 never blocks
+    assert st.corridor_clearance(behind, *st.cone_beams(behind, 180.0), 0.32, 5.0)[0] == 5.0
+    # The cone: beams beyond +-cone_deg are not read at all.
+    side = _points_scan({80.0: 0.3})
+    assert st.corridor_clearance(side, *st.cone_beams(side, 75.0), 0.32, 5.0)[0] == 5.0
+    assert st.corridor_clearance(side, *st.cone_beams(side, 85.0), 0.32, 5.0)[0] == pytest.approx(
+        0.3 * math.cos(math.radians(80.0))
+    )
 
 
 _KW = dict(v_max_mps=1.0, r_safe_m=0.3, ttc_s=1.2, decel_mps2=1.5, accel_mps2=1.5, lat_accel_mps2=1.2, axle_m=0.3)
@@ -112,7 +142,7 @@ def test_clearance_speed_is_bounded_and_monotone(free: float, extra: float, dv: 
 
 
 def test_clearance_speed_reaches_v_max_on_a_straight_wall() -> None:
-    ctrl = DVWController(DVWParams(), st.PAPER.replace(speed=st.ClearanceSpeed()))
+    ctrl = plus(st.PAPER.replace(speed=st.ClearanceSpeed()))
     v = [ctrl.compute_command(_wall_scan(stamp_s=0.1 * k)).v_mps for k in range(20)]
     assert v[0] == pytest.approx(0.15)  # accelerating from rest at 1.5 m/s^2
     assert v[-1] == pytest.approx(1.0)  # the paper's law stops at 0.803 here
@@ -125,11 +155,11 @@ def test_clearance_speed_stops_for_an_obstacle_in_the_corridor() -> None:
     r = scan.ranges_m.copy()
     r[180] = 0.25  # straight ahead, inside r_safe
     blocked = LaserScan(scan.angle_min_rad, scan.angle_increment_rad, r, 0.05, 5.0)
-    ctrl = DVWController(DVWParams(), st.DVW_PLUS)
+    ctrl = plus()
     assert ctrl.compute_command(blocked).v_mps == 0.0
     r2 = scan.ranges_m.copy()
     r2[180] = -math.inf  # too close to measure
-    assert DVWController(DVWParams(), st.DVW_PLUS).compute_command(
+    assert plus().compute_command(
         LaserScan(scan.angle_min_rad, scan.angle_increment_rad, r2, 0.05, 5.0)).v_mps == 0.0
 
 
@@ -138,7 +168,7 @@ def test_an_error_reading_does_not_open_the_corridor() -> None:
     r = scan.ranges_m.copy()
     r[178:183] = 1.0  # a box 1 m ahead
     r[180] = math.nan  # and the beam in its middle failed
-    ctrl = DVWController(DVWParams(), st.PAPER.replace(speed=st.ClearanceSpeed(accel_mps2=100.0)))
+    ctrl = plus(st.PAPER.replace(speed=st.ClearanceSpeed(accel_mps2=100.0)))
     cmd = ctrl.compute_command(LaserScan(scan.angle_min_rad, scan.angle_increment_rad, r, 0.05, 5.0))
     assert cmd.d_front_m == pytest.approx(1.0, abs=0.01)
 
@@ -164,7 +194,7 @@ def _drift_scans(n: int, period_s: float) -> list[LaserScan]:
 
 def test_rate_with_no_filter_equals_the_papers_step_difference_at_its_step() -> None:
     paper = DVWController(DVWParams())
-    rate = DVWController(DVWParams(), st.PAPER.replace(derivative=st.FilteredRate(tau_s=0.0)))
+    rate = plus(st.PAPER.replace(derivative=st.FilteredRate(tau_s=0.0)))
     for scan in _drift_scans(10, 0.1):
         a = paper.compute_command(scan)
         b = rate.compute_command(scan)
@@ -178,7 +208,7 @@ def test_rate_does_not_depend_on_the_scan_rate() -> None:
     paper's differs (its D term doubles at half the scan rate, then reads 0)."""
 
     def run(strategies: st.Strategies | None, period_s: float, n: int) -> list[float]:
-        ctrl = DVWController(DVWParams(), strategies)
+        ctrl = DVWController(DVWParams()) if strategies is None else plus(strategies)
         repeats = round(period_s / 0.1)
         return [ctrl.compute_command(s).w_radps for s in _drift_scans(n, period_s) for _ in range(repeats)]
 
@@ -244,14 +274,14 @@ def test_blocked_corridor_turns_the_controller_away_from_the_blocker() -> None:
     k = scan.beam_index(math.atan2(-0.3, 0.28))
     ranges[k] = math.hypot(0.28, 0.3)
     blocked = LaserScan(scan.angle_min_rad, scan.angle_increment_rad, ranges, 0.05, 5.0)
-    cmd = DVWController(DVWParams(), st.DVW_PLUS).compute_command(blocked)
+    cmd = plus().compute_command(blocked)
     assert cmd.v_mps == 0.0 and cmd.mode == "stop-turn" and cmd.w_radps >= 0.5
     off = st.DVW_PLUS.replace(speed=st.ClearanceSpeed(blocked_turn_w_radps=0.0))
-    assert DVWController(DVWParams(), off).compute_command(blocked).w_radps < 0.5
+    assert plus(off).compute_command(blocked).w_radps < 0.5
 
 
 def test_controller_recovery_is_bounded_and_ends_turning_in_place() -> None:
-    ctrl = DVWController(DVWParams(), st.DVW_PLUS, dt_s=0.1)
+    ctrl = plus()
     ctrl.compute_command(_wall_scan(stamp_s=0.0))
     empty = LaserScan(-math.pi, math.radians(1.0), np.full(360, np.inf), 0.05, 5.0)
     modes = [ctrl.compute_command(empty) for _ in range(120)]
@@ -263,20 +293,43 @@ def test_controller_recovery_is_bounded_and_ends_turning_in_place() -> None:
 
 
 # ---------------------------------------------------------------------- composition
+def _as_tuple(cmd):  # type: ignore[no-untyped-def]
+    wall = None if cmd.wall is None else (
+        cmd.wall.slope, cmd.wall.intercept_m, cmd.wall.distance_m, cmd.wall.angle_rad,
+        cmd.wall.points_xy.tobytes(), cmd.wall.residual_m,
+    )  # fmt: skip
+    return (cmd.v_mps, cmd.w_radps, cmd.v_left_mps, cmd.v_right_mps, cmd.mode, wall, cmd.d_front_m)
+
+
 def test_paper_strategies_are_the_paper_bit_for_bit() -> None:
     a = DVWController(DVWParams())
-    b = DVWController(DVWParams(), st.PAPER)
-    for scan in _drift_scans(6, 0.1):
-        ca, cb = a.compute_command(scan), b.compute_command(scan)
-        assert (ca.v_mps, ca.w_radps, ca.mode) == (cb.v_mps, cb.w_radps, cb.mode)
+    b = plus(st.PAPER)
+    empty = LaserScan(-math.pi, math.radians(1.0), np.full(360, np.inf), 0.05, 5.0)
+    for scan in [*_drift_scans(6, 0.1), *[empty] * 8, *_drift_scans(3, 0.1)]:  # follow, hold, search, follow
+        assert _as_tuple(b.compute_command(scan)) == _as_tuple(a.compute_command(scan))
 
 
-def test_all_strategies_paper_except_none_uses_composed_step_with_equal_result() -> None:
-    """The composed step with every paper strategy would equal dvw_step; swap only the
-    fit to OLS-through-the-composed-path by using a trivially different lost-wall config
-    and check that the following commands agree with the paper."""
+@settings(max_examples=100, deadline=None)
+@given(
+    ranges=hs.lists(
+        hs.lists(hs.one_of(hs.floats(-1.0, 8.0), hs.sampled_from([math.inf, -math.inf, math.nan, 0.0])),
+                 min_size=360, max_size=360),
+        min_size=1, max_size=8,
+    ),
+    side=hs.sampled_from(["right", "left"]),
+)
+def test_paper_strategies_are_the_paper_on_any_scans(ranges: list[list[float]], side: str) -> None:
+    a = DVWController(DVWParams(side=side))
+    b = plus(st.PAPER, DVWParams(side=side))
+    for r in ranges:
+        scan = LaserScan(-math.pi, math.radians(1.0), np.array(r), 0.05, 5.0)
+        assert _as_tuple(b.compute_command(scan)) == _as_tuple(a.compute_command(scan))
+
+
+def test_swapping_only_the_lost_wall_changes_nothing_while_a_wall_is_fitted() -> None:
+    """Swapping only the lost-wall strategy changes nothing while a wall is fitted."""
     paper = DVWController(DVWParams())
-    composed = DVWController(DVWParams(), st.PAPER.replace(speed=st.PaperSpeed(), lost_wall=st.ArcRecovery()))
+    composed = plus(st.PAPER.replace(speed=st.PaperSpeed(), lost_wall=st.ArcRecovery()))
     for scan in _drift_scans(6, 0.1):
         ca, cb = paper.compute_command(scan), composed.compute_command(scan)
         assert cb.v_mps == ca.v_mps
@@ -297,17 +350,18 @@ def test_dvw_plus_command_is_always_finite_and_bounded(ranges: list[float], fov:
     n = len(ranges)
     inc = fov / n
     scan = LaserScan(-fov / 2, inc, np.array(ranges), 0.05, 5.0)
-    ctrl = make_controller("dvw-plus", side=side, v_max_mps=1.0)
+    ctrl = make_controller("dvw-plus", side=side, v_max_mps=1.0, axle_m=0.3, dt_s=0.1)
     for _ in range(3):
         cmd = ctrl.compute_command(scan)
         assert math.isfinite(cmd.v_mps) and math.isfinite(cmd.w_radps)
         assert 0.0 <= cmd.v_mps <= 1.0
         assert cmd.v_left_mps == pytest.approx(cmd.v_mps - cmd.w_radps * 0.15)
+        assert cmd.mode in DVWPlusController.mode_names
 
 
 def test_dvw_plus_mirrors_exactly() -> None:
-    right = DVWController(DVWParams(side="right"), st.DVW_PLUS)
-    left = DVWController(DVWParams(side="left"), st.DVW_PLUS)
+    right = plus(params=DVWParams(side="right"))
+    left = plus(params=DVWParams(side="left"))
     for scan in _drift_scans(6, 0.1):
         cr = right.compute_command(scan)
         cl = left.compute_command(scan.mirrored())
@@ -340,16 +394,20 @@ def test_strategies_round_trip_and_errors() -> None:
     with pytest.raises(ConfigError):
         st.Strategies(fit=st.PaperSpeed())  # type: ignore[arg-type]
     with pytest.raises(TypeError):
-        DVWController(DVWParams(), {"fit": "tls"})
-    with pytest.raises(ConfigError):
-        DVWController(DVWParams(), st.DVW_PLUS, dt_s=0.0)
+        DVWPlusController(DVWParams(), {"fit": "tls"}, dt_s=0.1)  # type: ignore[arg-type]
+    with pytest.raises(TypeError):
+        DVWPlusController({"side": "left"}, dt_s=0.1)  # type: ignore[arg-type]
+    for bad in (0.0, -0.1, math.nan, math.inf, True, "0.1"):
+        with pytest.raises(ConfigError) as e:
+            DVWPlusController(DVWParams(), st.DVW_PLUS, dt_s=bad)  # type: ignore[arg-type]
+        assert e.value.field == "dt_s"
 
 
 def test_dt_s_changes_nothing_in_paper_mode_and_drives_the_rate_of_unstamped_scans() -> None:
     scans = [_wall_scan(0.6 + 0.02 * k, tilt_rad=0.01 * k) for k in range(6)]  # no stamps
 
     def commands(name: str, dt_s: float) -> list[tuple[float, float, str]]:
-        ctrl = make_controller(name, dt_s=dt_s)
+        ctrl = make_controller(name, **SHARED, dt_s=dt_s)
         return [(c.v_mps, c.w_radps, c.mode) for c in map(ctrl.compute_command, scans)]
 
     assert commands("dvw", 0.05) == commands("dvw", 0.1) == commands("dvw", 0.2)
@@ -360,13 +418,13 @@ def test_dt_s_changes_nothing_in_paper_mode_and_drives_the_rate_of_unstamped_sca
     # The same change in half the time is twice the rate: check it on the D term alone.
     only_d = DVWParams(kp_theta=0.0, kp_d=0.0)
     rate = st.PAPER.replace(derivative=st.FilteredRate(tau_s=0.0))
-    a = DVWController(only_d, rate, dt_s=0.05)
-    b = DVWController(only_d, rate, dt_s=0.1)
+    a = plus(rate, only_d, dt_s=0.05)
+    b = plus(rate, only_d, dt_s=0.1)
     wa = [a.compute_command(sc).w_radps for sc in scans[:2]][1]
     wb = [b.compute_command(sc).w_radps for sc in scans[:2]][1]
     assert wa == pytest.approx(2.0 * wb, rel=1e-9) and wb != 0.0
     with pytest.raises(ConfigError) as e:
-        make_controller("dvw-plus", dt_s=0.0)
+        make_controller("dvw-plus", **SHARED, dt_s=0.0)
     assert e.value.field == "dt_s"
 
 
@@ -391,8 +449,17 @@ def test_run_episode_passes_the_profiles_control_step(monkeypatch: pytest.Monkey
 
 
 def test_registry_builds_dvw_plus() -> None:
-    ctrl = make_controller("dvw-plus", side="left", v_max_mps=0.6, axle_m=0.3)
-    assert isinstance(ctrl, DVWController)
+    ctrl = make_controller("dvw-plus", side="left", v_max_mps=0.6, axle_m=0.3, dt_s=0.1)
+    assert isinstance(ctrl, DVWPlusController)
     assert ctrl.strategies == st.DVW_PLUS and ctrl.params.side == "left" and ctrl.params.v_max_mps == 0.6
     ctrl.reset()
-    assert "DVWController" in repr(ctrl)
+    assert "DVWPlusController" in repr(ctrl)
+    rate = st.PAPER.replace(derivative=st.FilteredRate())
+    assert make_controller("dvw-plus", **SHARED, strategies=rate, dt_s=0.1).strategies == rate  # type: ignore[union-attr]
+
+
+def test_paper_dvw_takes_no_strategies() -> None:
+    for strategies in (st.PAPER, st.DVW_PLUS):
+        with pytest.raises(ConfigError) as e:
+            make_controller("dvw", **SHARED, strategies=strategies, dt_s=0.1)
+        assert e.value.field == "strategies"

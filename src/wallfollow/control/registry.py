@@ -1,9 +1,9 @@
-"""Controller names -> factories: ``dvw`` and the baselines, behind one call.
+"""Controller names -> factories: ``dvw``, ``dvw-plus`` and the baselines, behind one call.
 
 ``CONTROLLERS`` maps each command-line name to a ``ControllerSpec`` (name, a one-line
 description for ``wallfollow controllers``, a factory). ``make_controller`` builds one
 from the settings every controller shares: the side of the wall it follows, the top
-speed and the axle length of the robot.
+speed and the axle length of the robot, and the control period.
 
 Modules are imported inside the factories, so listing the names costs nothing and the
 registry works even when one controller's module fails to import.
@@ -11,7 +11,6 @@ registry works even when one controller's module fails to import.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import import_module
@@ -23,14 +22,13 @@ from .protocol import Controller
 
 __all__ = ["CONTROLLERS", "ControllerFactory", "ControllerSpec", "controller_names", "make_controller"]
 
-_SIDES = ("right", "left")
-
 
 class ControllerFactory(Protocol):
     """Builds a controller from the shared settings (see ``make_controller``)."""
 
     def __call__(
-        self, *, side: str, v_max_mps: float, axle_m: float, dvw_params: Any | None, dt_s: float = 0.1
+        self, *, side: str, v_max_mps: float, axle_m: float, dvw_params: Any | None, strategies: Any | None,
+        dt_s: float,
     ) -> Controller: ...
 
 
@@ -42,7 +40,7 @@ class ControllerSpec:
         name: the command-line name, e.g. ``"two-beam-pd"``.
         description: one line for ``wallfollow controllers``.
         factory: builds the controller (keyword arguments ``side``, ``v_max_mps``,
-            ``axle_m``, ``dvw_params``, ``dt_s``).
+            ``axle_m``, ``dvw_params``, ``strategies``, ``dt_s``).
     """
 
     name: str
@@ -50,31 +48,51 @@ class ControllerSpec:
     factory: ControllerFactory
 
 
-def _make_dvw(*, side: str, v_max_mps: float, axle_m: float, dvw_params: Any | None, dt_s: float = 0.1) -> Controller:
-    from .dvw import DVWController, DVWParams
+def _dvw_params(dvw_params: Any | None, side: str, v_max_mps: float, axle_m: float) -> Any:
+    from .dvw_params import DVWParams
 
+    return dvw_params if dvw_params is not None else DVWParams(side=side, v_max_mps=v_max_mps, axle_m=axle_m)
+
+
+def _make_dvw(
+    *, side: str, v_max_mps: float, axle_m: float, dvw_params: Any | None, strategies: Any | None,
+    dt_s: float,
+) -> Controller:
+    from .dvw import DVWController
+
+    if strategies is not None:
+        raise ConfigError(
+            "the paper's dvw takes no strategies; compose them with dvw-plus", field="strategies"
+        )
     # The paper's step counts control steps, not seconds: dt_s does not reach it.
-    params = dvw_params if dvw_params is not None else DVWParams(side=side, v_max_mps=v_max_mps, axle_m=axle_m)
-    return DVWController(params)
+    return DVWController(_dvw_params(dvw_params, side, v_max_mps, axle_m))
 
 
 def _make_dvw_plus(
-    *, side: str, v_max_mps: float, axle_m: float, dvw_params: Any | None, dt_s: float = 0.1
+    *, side: str, v_max_mps: float, axle_m: float, dvw_params: Any | None, strategies: Any | None,
+    dt_s: float,
 ) -> Controller:
-    from .dvw import DVWController, DVWParams
+    from .dvw_plus import DVWPlusController
     from .strategies import DVW_PLUS
 
-    params = dvw_params if dvw_params is not None else DVWParams(side=side, v_max_mps=v_max_mps, axle_m=axle_m)
-    return DVWController(params, DVW_PLUS, dt_s=dt_s)
+    params = _dvw_params(dvw_params, side, v_max_mps, axle_m)
+    return DVWPlusController(params, DVW_PLUS if strategies is None else strategies, dt_s=dt_s)
 
 
 def _baseline(module: str, controller: str, params: str) -> ControllerFactory:
     """A factory for ``baselines.<module>``: its params dataclass with the shared
-    settings and the tuned defaults for everything else."""
+    settings (``dt_s`` is its ``control_period_s``, the step time of unstamped scans)
+    and the tuned defaults for everything else."""
 
-    def make(*, side: str, v_max_mps: float, axle_m: float, dvw_params: Any | None, dt_s: float = 0.1) -> Controller:
+    def make(
+        *, side: str, v_max_mps: float, axle_m: float, dvw_params: Any | None, strategies: Any | None,
+        dt_s: float,
+    ) -> Controller:
+        if strategies is not None:
+            raise ConfigError(f"{controller} takes no strategies; only dvw-plus does", field="strategies")
         mod = import_module(f".baselines.{module}", __package__)
-        return getattr(mod, controller)(getattr(mod, params)(side=side, v_max_mps=v_max_mps, axle_m=axle_m))
+        settings = getattr(mod, params)(side=side, v_max_mps=v_max_mps, axle_m=axle_m, control_period_s=dt_s)
+        return getattr(mod, controller)(settings)
 
     return make
 
@@ -123,41 +141,45 @@ def controller_names() -> tuple[str, ...]:
 def make_controller(
     name: str,
     *,
-    side: str = "right",
-    v_max_mps: float = 1.0,
-    axle_m: float = 0.3,
+    side: str,
+    v_max_mps: float,
+    axle_m: float,
     dvw_params: Any | None = None,
-    dt_s: float = 0.1,
+    strategies: Any | None = None,
+    dt_s: float,
 ) -> Controller:
     """Build the controller registered as ``name``.
+
+    Each setting is checked once, by what it reaches: ``DVWParams`` for ``dvw`` and
+    ``dvw-plus``, the baselines' params dataclasses, ``DVWPlusController`` for ``dt_s``.
 
     Args:
         name: a key of ``CONTROLLERS``.
         side: ``"right"`` or ``"left"``, the wall to follow.
         v_max_mps: top forward speed, m/s (> 0).
         axle_m: wheel separation, metres (> 0), for the wheel speeds of each command.
-        dvw_params: a ``DVWParams`` for ``dvw``; when given it wins over ``side``,
-            ``v_max_mps`` and ``axle_m``. The baselines do not read it (they have their
-            own parameters), so one call site can pass it for every controller.
+        dvw_params: a ``DVWParams`` for ``dvw`` and ``dvw-plus``; when given it wins over
+            ``side``, ``v_max_mps`` and ``axle_m``. The baselines do not read it (they
+            have their own parameters), so one call site can pass it for every
+            controller.
+        strategies: a ``control.strategies.Strategies`` for ``dvw-plus`` (default
+            ``DVW_PLUS``); any other controller rejects it.
         dt_s: the control period the controller will be called at, seconds (> 0;
             ``run_episode`` passes the profile's). ``dvw-plus`` counts its
             acceleration limit, lost-wall timers and (for unstamped scans) its rates
-            in it; the paper's ``dvw`` and the baselines work per call and ignore it.
+            in it; the baselines take it as the step time of unstamped scans
+            (``control_period_s``); the paper's ``dvw`` works per call and ignores it.
 
     Raises:
         ConfigError: ``field="controller"`` listing the valid names for an unknown
-            name; ``field="side"``, ``"v_max_mps"``, ``"axle_m"``
-            or ``"dt_s"`` for a bad setting.
+            name; ``field="strategies"`` for strategies given to a controller other
+            than ``dvw-plus``; the field of a bad setting (``"side"``, ``"v_max_mps"``,
+            ``"axle_m"``, ``"dt_s"`` or a baseline's ``"control_period_s"``).
     """
     spec = CONTROLLERS.get(name) if isinstance(name, str) else None
     if spec is None:
         valid = ", ".join(CONTROLLERS)
         raise ConfigError(f"unknown controller {name!r}; valid names: {valid}", field="controller")
-    if side not in _SIDES:
-        raise ConfigError(f"must be 'right' or 'left', got {side!r}", field="side")
-    for field_name, value in (("v_max_mps", v_max_mps), ("axle_m", axle_m), ("dt_s", dt_s)):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-            raise ConfigError(f"must be a finite number > 0, got {value!r}", field=field_name)
     return spec.factory(
-        side=side, v_max_mps=float(v_max_mps), axle_m=float(axle_m), dvw_params=dvw_params, dt_s=float(dt_s)
+        side=side, v_max_mps=v_max_mps, axle_m=axle_m, dvw_params=dvw_params, strategies=strategies, dt_s=dt_s
     )

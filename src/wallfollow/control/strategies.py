@@ -1,31 +1,43 @@
-"""Strategy objects composed into ``DVWController``: the paper's choices and better ones.
+"""The strategies ``DVWPlusController`` composes: the paper's choices and better ones.
 
 A DVW control step has four places where the paper made one fixed choice. Each is a
-strategy here, a small frozen dataclass whose behaviour is a pure function below it:
+strategy kind here, with one small interface the composed step calls; every variant is
+a frozen dataclass (its numbers, validated once) that implements it:
 
-* **fit** (the virtual wall, eqs. 4-7): ``LeastSquaresFit`` (the paper's ordinary least
-  squares ``y = a x + b``) or ``TotalLeastSquaresFit`` (orthogonal distances, so a wall
-  ahead gives ``theta -> +-90 deg`` instead of a blown-up slope, with optional Huber
-  weights so one stray point from an obstacle or a door edge cannot tilt the wall).
-* **speed** (eq. 8): ``PaperSpeed`` (the mean ``r cos(theta)`` of three front beams) or
+* **fit** (the virtual wall, eqs. 4-7), ``FitStrategy.fit(xs, ys, side) -> LineFit``:
+  ``LeastSquaresFit`` (the paper's ordinary least squares ``y = a x + b``) or
+  ``TotalLeastSquaresFit`` (orthogonal distances, so a wall ahead gives ``theta ->
+  +-90 deg`` instead of a blown-up slope, with optional Huber weights so one stray point
+  from an obstacle or a door edge cannot tilt the wall).
+* **speed** (eq. 8), ``SpeedStrategy.bind(params, dt_s) -> SpeedLaw``: ``PaperSpeed``
+  (eq. 8 on the mean ``r cos(theta)`` of three front beams, and the one-beam stop) or
   ``ClearanceSpeed`` (the free distance inside the corridor the body sweeps ahead, a
   time-to-collision and a stopping-distance limit, a lateral-acceleration limit on the
   commanded turn, and an acceleration limit the controller knows about; while the
   corridor is blocked, a latched minimum turn away from the blocker).
-* **derivative** (the D terms of eq. 12): ``StepDifference`` (the paper's change per
-  control step) or ``FilteredRate`` (a low-pass filtered rate per second between
-  distinct scans, so the behaviour does not change with the control or scan rate).
-* **lost wall** (no usable fit): ``HoldThenSearch`` (hold the last wall for
+* **derivative** (the D terms of eq. 12), ``DerivativeStrategy.bind(params, dt_s) ->
+  DerivativeLaw``: ``StepDifference`` (the paper's change per control step) or
+  ``FilteredRate`` (a low-pass filtered rate per second between distinct scans, so the
+  behaviour does not change with the control or scan rate).
+* **lost wall** (no usable fit), ``LostWallStrategy.bind(params, dt_s) -> LostWallLaw``:
+  ``HoldThenSearch`` (the paper controller's fallback: hold the last wall for
   ``hold_steps`` calls, then a slow arc; ``DVWParams`` holds its numbers) or
   ``ArcRecovery`` (hold for a time, then an arc of a given radius toward the wall side,
   after a timeout one revolution in place, then the documented final behaviour: approach
   the nearest return until wall points are valid again).
 
-``Strategies`` bundles one of each. ``PAPER`` is the paper (``DVWController`` then runs
-the unchanged ``dvw_core.dvw_step``, bit for bit); ``DVW_PLUS`` is the ``dvw-plus``
-preset. Frames: robot frame REP 103 (x forward, y left); points are given for the
-followed side as measured (a left wall's points have y > 0); ``side`` is ``s = -1``
-for a right wall, ``+1`` for a left wall, as in ``dvw_core``.
+A fit is stateless. The other three kinds keep memory between calls (the previous fit,
+the last speed, a timer), so the frozen strategy binds to one controller: ``bind``
+returns a fresh law object, owned by that controller, with ``reset`` for a new episode.
+The numbers behind each law are pure functions below their strategy (``ols_fit``,
+``tls_fit``, ``clearance_speed``, ``corridor_clearance``, ``blocked_turn``,
+``filtered_rate``, ``arc_recovery``, ``approach_turn``), so they are tested on their own.
+
+``Strategies`` bundles one of each. ``PAPER`` is the paper (composed, it computes the
+commands of ``DVWController`` bit for bit); ``DVW_PLUS`` is the ``dvw-plus`` preset.
+Frames: robot frame REP 103 (x forward, y left); points are given for the followed side
+as measured (a left wall's points have y > 0); ``side`` is ``s = -1`` for a right wall,
+``+1`` for a left wall, as in ``dvw_core`` and ``wallfollow.side``.
 """
 
 from __future__ import annotations
@@ -33,9 +45,15 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
-from typing import Any
+from typing import Any, NamedTuple, Protocol
+
+import numpy as np
+import numpy.typing as npt
 
 from ..errors import ConfigError
+from ..scan import LaserScan
+from . import dvw_core
+from .dvw_params import DVWParams, beam_tables
 
 __all__ = [
     "DVW_PLUS",
@@ -43,11 +61,19 @@ __all__ = [
     "PRESETS",
     "ArcRecovery",
     "ClearanceSpeed",
+    "DerivativeLaw",
+    "DerivativeStrategy",
     "FilteredRate",
+    "FitStrategy",
     "HoldThenSearch",
     "LeastSquaresFit",
     "LineFit",
+    "LostWallCommand",
+    "LostWallLaw",
+    "LostWallStrategy",
     "PaperSpeed",
+    "SpeedLaw",
+    "SpeedStrategy",
     "StepDifference",
     "Strategies",
     "TotalLeastSquaresFit",
@@ -55,9 +81,11 @@ __all__ = [
     "arc_recovery",
     "blocked_turn",
     "clearance_speed",
+    "cone_beams",
     "corridor_clearance",
     "filtered_rate",
     "huber_weights",
+    "nearest_bearing",
     "ols_fit",
     "tls_fit",
 ]
@@ -106,8 +134,6 @@ def ols_fit(xs: Sequence[float], ys: Sequence[float]) -> LineFit:
     Same arithmetic as ``dvw_core.fit_line`` / ``line_distance_angle`` /
     ``fit_residual``; not ok for fewer than 2 points or all x equal.
     """
-    from . import dvw_core
-
     n = len(xs)
     flat: list[float] = []
     for x, y in zip(xs, ys, strict=True):
@@ -211,6 +237,15 @@ def huber_weights(xs: Sequence[float], ys: Sequence[float], fit: LineFit, delta_
     return out
 
 
+class FitStrategy(Protocol):
+    """The fit kind: the virtual wall through this scan's wall points (stateless)."""
+
+    def fit(self, xs: Sequence[float], ys: Sequence[float], side: float) -> LineFit:
+        """The line through the points (shape ``(n,)`` each, robot frame, metres);
+        ``side`` is -1.0 for a right wall, +1.0 for a left; ``ok`` False for none."""
+        ...
+
+
 @dataclass(frozen=True)
 class LeastSquaresFit:
     """The paper's virtual wall: ordinary least squares ``y = a x + b`` (eqs. 4-7)."""
@@ -252,24 +287,73 @@ class TotalLeastSquaresFit:
         return line
 
 
-FitStrategy = LeastSquaresFit | TotalLeastSquaresFit
-
-
 # ====================================================================== speed
-def corridor_clearance(
-    xs: Sequence[float], ys: Sequence[float], half_width_m: float, clip_m: float
-) -> float:
-    """Free distance ahead inside the straight corridor the body sweeps, metres.
+def cone_beams(
+    scan: LaserScan, cone_deg: float
+) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Indices, cos and sin of the beams of ``scan`` within +-``cone_deg`` of straight
+    ahead (shape ``(n,)`` each). Depends only on ``scan.metadata_key``."""
+    angles = scan.angles_rad()
+    # A full-circle scan's angles may be offset by 2 pi; compare wrapped angles.
+    wrapped = np.arctan2(np.sin(angles), np.cos(angles))
+    idx = np.flatnonzero(np.abs(wrapped) <= math.radians(cone_deg)).astype(np.intp)
+    ang = wrapped[idx]
+    return idx, np.cos(ang), np.sin(ang)
 
-    The smallest ``x > 0`` of the points with ``|y| <= half_width_m`` (robot frame),
-    at most ``clip_m``. Unlike eq. (3), a followed wall beside the corridor does not
-    count, so a straight wall no longer caps the speed at 0.803 ``v_max``.
+
+def corridor_clearance(
+    scan: LaserScan,
+    beams: npt.NDArray[np.intp],
+    cos: npt.NDArray[np.float64],
+    sin: npt.NDArray[np.float64],
+    half_width_m: float,
+    clip_m: float,
+) -> tuple[float, float]:
+    """Free distance ahead inside the straight corridor the body sweeps, and where the
+    nearest thing in it sits.
+
+    The smallest ``x > 0`` of the points of ``beams`` (with the ``cos`` / ``sin`` of
+    their angles, e.g. from ``cone_beams``) that lie in ``|y| <= half_width_m`` (robot
+    frame), at most ``clip_m``. Unlike eq. (3), a followed wall beside the corridor does
+    not count, so a straight wall no longer caps the speed at 0.803 ``v_max``.
+
+    REP 117: a measurement is a point; +inf / above range_max is nothing; -inf (too
+    close to measure) is an obstacle at 0; an error reading (NaN, below range_min)
+    takes the smaller of its neighbours' measurements, so a dropout cannot open the
+    corridor, and it is ignored when neither neighbour measured.
+
+    Returns:
+        ``(free_m, y_m)``: the clearance, metres, and the mean robot-frame ``y`` of the
+        corridor points within 0.1 m of the nearest (NaN when nothing is in the
+        corridor nearer than ``clip_m``; 0 for a too-close reading).
     """
-    best = clip_m
-    for x, y in zip(xs, ys, strict=True):
-        if x > 0.0 and -half_width_m <= y <= half_width_m and x < best:
-            best = x
-    return best
+    r = scan.ranges_m[beams]
+    lo, hi = scan.range_min_m, scan.range_max_m
+    if np.any(r == -np.inf):
+        return 0.0, 0.0
+    meas = np.isfinite(r) & (r >= lo) & (r <= hi)
+    if not meas.all():
+        err = ~meas & ~(r > hi) & ~(r == np.inf)
+        if err.any():
+            r = r.copy()
+            left = np.where(np.roll(meas, 1), np.roll(r, 1), np.inf)
+            right = np.where(np.roll(meas, -1), np.roll(r, -1), np.inf)
+            r[err] = np.minimum(left, right)[err]
+            meas = meas | (err & np.isfinite(r))
+    r = np.where(meas, r, 0.0)  # no inf * 0 = NaN for the beam straight ahead
+    x = r * cos
+    y = r * sin
+    inside = meas & (x > 0.0) & (np.abs(y) <= half_width_m)
+    if not inside.any():
+        return clip_m, math.nan
+    xi = x[inside]
+    x_min = float(xi.min())
+    if x_min >= clip_m:
+        return clip_m, math.nan
+    # The mean y of the points within 10 cm of the nearest: a wall dead ahead gives
+    # ~0 whatever the noise, a pillar on the corridor's edge its own side.
+    near = xi <= x_min + 0.1
+    return x_min, float(y[inside][near].mean())
 
 
 def clearance_speed(
@@ -361,9 +445,69 @@ def blocked_turn(w_radps: float, y_block_m: float, side: float, latched: float, 
     return latched * w_min_radps, latched
 
 
+class SpeedLaw(Protocol):
+    """A speed strategy bound to one controller (``SpeedStrategy.bind``)."""
+
+    def reset(self) -> None:
+        """A new episode: at rest, nothing blocked."""
+        ...
+
+    def speed(self, scan: LaserScan, dv_mps: float) -> tuple[float, float]:
+        """``(v_mps, d_front_m)`` for this scan and eq. (12)'s wheel difference
+        ``dv_mps``: ``0 <= v <= v_max``, and the front distance the speed came from."""
+        ...
+
+    def finish(self, v_mps: float, dv_mps: float, turn_is_set: bool) -> float:
+        """The last word on the command ``(v_mps, dv_mps)`` this step sends (both finite):
+        the wheel difference to send. ``turn_is_set`` is True when the lost-wall law
+        fixed the turn (a turn in place), which the speed law must then leave alone."""
+        ...
+
+
+class SpeedStrategy(Protocol):
+    """The speed kind (eq. 8's place in the step)."""
+
+    def bind(self, params: DVWParams, dt_s: float) -> SpeedLaw:
+        """A fresh law for one controller with ``params``, called every ``dt_s`` s."""
+        ...
+
+
 @dataclass(frozen=True)
 class PaperSpeed:
     """The paper's speed: eq. (8) on ``d_o`` of eq. (3), plus the one-beam stop."""
+
+    def bind(self, params: DVWParams, dt_s: float) -> SpeedLaw:
+        return _PaperSpeedLaw(params)
+
+
+class _PaperSpeedLaw:
+    """``dvw_core.front_distance`` and ``dvw_core.speed_law``, as ``dvw_step`` runs them;
+    eq. (8) has no memory and never changes the turn."""
+
+    def __init__(self, params: DVWParams) -> None:
+        self._p = params
+        self._key: tuple[float, float, int] | None = None
+        self._idx: list[int] = []
+        self._cos: list[float] = []
+
+    def reset(self) -> None:
+        pass  # eq. (8) keeps nothing between calls
+
+    def speed(self, scan: LaserScan, dv_mps: float) -> tuple[float, float]:
+        p = self._p
+        if scan.metadata_key != self._key:
+            t = beam_tables(p, scan)
+            self._idx, self._cos = t.front_idx.tolist(), t.front_cos.tolist()
+            self._key = scan.metadata_key
+        d_o, blocked = dvw_core.front_distance(
+            scan.ranges_m, scan.range_min_m, scan.range_max_m, self._idx, self._cos,
+            p.front_clip_m, p.r_safe_m,
+        )  # fmt: skip
+        v = 0.0 if blocked else dvw_core.speed_law(d_o, p.r_safe_m, p.d_effect_m, p.v_max_mps)
+        return v, d_o
+
+    def finish(self, v_mps: float, dv_mps: float, turn_is_set: bool) -> float:
+        return dv_mps
 
 
 @dataclass(frozen=True)
@@ -397,8 +541,56 @@ class ClearanceSpeed:
         if self.cone_deg > 90.0:
             raise ConfigError(f"must be <= 90, got {self.cone_deg}", field="speed.cone_deg")
 
+    def bind(self, params: DVWParams, dt_s: float) -> SpeedLaw:
+        return _ClearanceSpeedLaw(self, params, dt_s)
 
-SpeedStrategy = PaperSpeed | ClearanceSpeed
+
+class _ClearanceSpeedLaw:
+    """``corridor_clearance`` -> ``clearance_speed``, and ``blocked_turn`` while the
+    corridor is blocked; remembers the last commanded speed (the acceleration limit)
+    and the latched turn direction."""
+
+    def __init__(self, spd: ClearanceSpeed, params: DVWParams, dt_s: float) -> None:
+        self._s = spd
+        self._p = params
+        self._dt_s = dt_s
+        self._side = params.side_sign
+        self._key: tuple[float, float, int] | None = None
+        self._cone: tuple[npt.NDArray[np.intp], npt.NDArray[np.float64], npt.NDArray[np.float64]] = (
+            np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros(0)
+        )
+        self.reset()
+
+    def reset(self) -> None:
+        self._v_prev = 0.0
+        self._turn_dir = 0.0
+        self._blocked = False
+        self._y_block = math.nan
+
+    def speed(self, scan: LaserScan, dv_mps: float) -> tuple[float, float]:
+        s, p = self._s, self._p
+        if scan.metadata_key != self._key:
+            self._cone = cone_beams(scan, s.cone_deg)
+            self._key = scan.metadata_key
+        free, self._y_block = corridor_clearance(scan, *self._cone, s.half_width_m, p.front_clip_m)
+        self._blocked = not free > p.r_safe_m
+        v = clearance_speed(
+            free, dv_mps, self._v_prev, self._dt_s,
+            v_max_mps=p.v_max_mps, r_safe_m=p.r_safe_m, ttc_s=s.ttc_s, decel_mps2=s.decel_mps2,
+            accel_mps2=s.accel_mps2, lat_accel_mps2=s.lat_accel_mps2, axle_m=p.axle_m,
+        )  # fmt: skip
+        return v, free
+
+    def finish(self, v_mps: float, dv_mps: float, turn_is_set: bool) -> float:
+        self._v_prev = v_mps
+        if not self._blocked or turn_is_set:
+            self._turn_dir = 0.0
+            return dv_mps
+        axle = self._p.axle_m
+        w, self._turn_dir = blocked_turn(
+            2.0 * dv_mps / axle, self._y_block, self._side, self._turn_dir, self._s.blocked_turn_w_radps
+        )
+        return 0.5 * w * axle
 
 
 # ====================================================================== derivative
@@ -413,9 +605,66 @@ def filtered_rate(value: float, prev_value: float, prev_rate: float, elapsed_s: 
     return prev_rate + alpha * (raw - prev_rate)
 
 
+class DerivativeLaw(Protocol):
+    """A derivative strategy bound to one controller (``DerivativeStrategy.bind``)."""
+
+    def reset(self) -> None:
+        """A new episode: no previous fit."""
+        ...
+
+    def terms(self, theta_rad: float, d1_m: float, stamp_s: float | None) -> tuple[float, float]:
+        """The D inputs of eq. (12) for this call's fit, ``(theta term, d1 term)`` before
+        the ``kd`` gains (0, 0 right after ``reset`` or ``forget``); remembers the fit."""
+        ...
+
+    def forget(self) -> None:
+        """No usable fit this call: the next fit starts the D terms at 0 (no kick)."""
+        ...
+
+
+class DerivativeStrategy(Protocol):
+    """The derivative kind (the D terms of eq. 12)."""
+
+    def bind(self, params: DVWParams, dt_s: float) -> DerivativeLaw:
+        """A fresh law for one controller called every ``dt_s`` seconds."""
+        ...
+
+
+class _PreviousFit:
+    """The last fit's ``theta`` and ``d1``, and whether the previous call had one."""
+
+    def reset(self) -> None:
+        self._has_prev = False
+        self._prev_theta = 0.0
+        self._prev_d1 = 0.0
+
+    def forget(self) -> None:
+        self._has_prev = False
+
+    def _remember(self, theta_rad: float, d1_m: float) -> None:
+        self._has_prev = True
+        self._prev_theta = theta_rad
+        self._prev_d1 = d1_m
+
+
 @dataclass(frozen=True)
 class StepDifference:
     """The paper's D terms: the change since the previous control step (not a rate)."""
+
+    def bind(self, params: DVWParams, dt_s: float) -> DerivativeLaw:
+        return _StepDifferenceLaw()
+
+
+class _StepDifferenceLaw(_PreviousFit):
+    """``theta - theta_prev`` and ``d1 - d1_prev``, as ``dvw_step`` computes them."""
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def terms(self, theta_rad: float, d1_m: float, stamp_s: float | None) -> tuple[float, float]:
+        out = (theta_rad - self._prev_theta, d1_m - self._prev_d1) if self._has_prev else (0.0, 0.0)
+        self._remember(theta_rad, d1_m)
+        return out
 
 
 @dataclass(frozen=True)
@@ -429,7 +678,7 @@ class FilteredRate:
     slower than the loop no longer makes the D term pulse.
 
     Scans without a ``stamp_s`` are taken to be one control period apart: the
-    controller's ``dt_s`` (``DVWController(..., dt_s=)``, which the registry and
+    controller's ``dt_s`` (``DVWPlusController(..., dt_s=)``, which the registry and
     ``run_episode`` set from the profile's control step).
 
     Attributes:
@@ -446,8 +695,44 @@ class FilteredRate:
         for name in ("tau_s", "gain_dt_s"):
             object.__setattr__(self, name, float(getattr(self, name)))
 
+    def bind(self, params: DVWParams, dt_s: float) -> DerivativeLaw:
+        return _FilteredRateLaw(self, dt_s)
 
-DerivativeStrategy = StepDifference | FilteredRate
+
+class _FilteredRateLaw(_PreviousFit):
+    """``filtered_rate`` of ``theta`` and ``d1`` between distinct scans, times
+    ``gain_dt_s``."""
+
+    def __init__(self, der: FilteredRate, dt_s: float) -> None:
+        self._tau_s = der.tau_s
+        self._gain_dt_s = der.gain_dt_s
+        self._dt_s = dt_s
+        self.reset()
+
+    def reset(self) -> None:
+        super().reset()
+        self._rate_theta = 0.0
+        self._rate_d1 = 0.0
+        self._prev_stamp: float | None = None
+
+    def terms(self, theta_rad: float, d1_m: float, stamp_s: float | None) -> tuple[float, float]:
+        gain = self._gain_dt_s
+        if not self._has_prev:
+            self._rate_theta = self._rate_d1 = 0.0
+        elif stamp_s is not None and stamp_s == self._prev_stamp:
+            # The same scan again: nothing new was measured, keep the last rates.
+            self._remember(theta_rad, d1_m)
+            return gain * self._rate_theta, gain * self._rate_d1
+        else:
+            elapsed = self._dt_s
+            if stamp_s is not None and self._prev_stamp is not None and stamp_s > self._prev_stamp:
+                elapsed = stamp_s - self._prev_stamp
+            tau = self._tau_s
+            self._rate_theta = filtered_rate(theta_rad, self._prev_theta, self._rate_theta, elapsed, tau)
+            self._rate_d1 = filtered_rate(d1_m, self._prev_d1, self._rate_d1, elapsed, tau)
+        self._prev_stamp = stamp_s
+        self._remember(theta_rad, d1_m)
+        return gain * self._rate_theta, gain * self._rate_d1
 
 
 # ====================================================================== lost wall
@@ -516,10 +801,96 @@ def approach_turn(bearing_rad: float, side: float, turn_w_radps: float) -> tuple
     return w, abs(e) < 0.25 * math.pi
 
 
+def nearest_bearing(scan: LaserScan) -> float:
+    """Robot-frame bearing (rad, wrapped to [-pi, pi]) of the nearest measured return
+    in the whole scan (REP 117 measurements only), NaN when there is none."""
+    r = scan.ranges_m
+    meas = np.isfinite(r) & (r >= scan.range_min_m) & (r <= scan.range_max_m)
+    if not meas.any():
+        return math.nan
+    k = int(np.flatnonzero(meas)[np.argmin(r[meas])])
+    a = float(scan.angles_rad()[k])
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+class LostWallCommand(NamedTuple):
+    """What a lost-wall law does on one call without a usable fit.
+
+    Attributes:
+        mode: the command's mode. ``"hold"``: steer on the last fitted wall (eq. 12 on
+            its d and theta, D terms 0) at the speed law's speed; ``w_radps`` and
+            ``v_limit_mps`` are then unused. Any other mode: turn at ``w_radps``.
+        w_radps: the yaw rate, rad/s (the speed law may still change it when the
+            corridor is blocked, unless ``turn_is_set``).
+        v_limit_mps: the forward speed is the speed law's, at most this, m/s.
+        turn_is_set: True when the turn must stand as it is (a turn in place).
+    """
+
+    mode: str
+    w_radps: float
+    v_limit_mps: float
+    turn_is_set: bool = False
+
+
+_HOLD = LostWallCommand("hold", 0.0, 0.0)
+
+
+class LostWallLaw(Protocol):
+    """A lost-wall strategy bound to one controller (``LostWallStrategy.bind``)."""
+
+    def reset(self) -> None:
+        """A new episode: nothing lost yet."""
+        ...
+
+    def found(self) -> None:
+        """This call fitted a wall: the lost-wall timers start again."""
+        ...
+
+    def lost(self, scan: LaserScan, seen: bool) -> LostWallCommand:
+        """One more call without a usable fit on ``scan``; ``seen``: a wall was fitted
+        since the reset (only then can the law return a ``"hold"``)."""
+        ...
+
+
+class LostWallStrategy(Protocol):
+    """The lost-wall kind (what the step does without a usable fit)."""
+
+    def bind(self, params: DVWParams, dt_s: float) -> LostWallLaw:
+        """A fresh law for one controller with ``params``, called every ``dt_s`` s."""
+        ...
+
+
 @dataclass(frozen=True)
 class HoldThenSearch:
     """The lost-wall fallback of ``dvw_core``: hold ``hold_steps`` calls, then a slow
     arc (``search_v_mps``, ``search_w_radps`` of ``DVWParams``), without timeout."""
+
+    def bind(self, params: DVWParams, dt_s: float) -> LostWallLaw:
+        return _HoldThenSearchLaw(params)
+
+
+class _HoldThenSearchLaw:
+    """``dvw_step``'s fallback counted in calls: ``"hold"`` for ``hold_steps`` calls,
+    then ``"search"`` (``"no-wall"`` before any wall) at ``w = s search_w``, ``v <=
+    search_v``."""
+
+    def __init__(self, params: DVWParams) -> None:
+        self._hold_steps = params.hold_steps
+        self._w = params.side_sign * params.search_w_radps
+        self._v = params.search_v_mps
+        self.reset()
+
+    def reset(self) -> None:
+        self._misses = 0
+
+    def found(self) -> None:
+        self._misses = 0
+
+    def lost(self, scan: LaserScan, seen: bool) -> LostWallCommand:
+        self._misses += 1
+        if seen and self._misses <= self._hold_steps:
+            return _HOLD
+        return LostWallCommand("search" if seen else "no-wall", self._w, self._v)
 
 
 @dataclass(frozen=True)
@@ -549,8 +920,45 @@ class ArcRecovery:
             _check("lost_wall", f.name, getattr(self, f.name), low=0.0, strict=strict)
             object.__setattr__(self, f.name, float(getattr(self, f.name)))
 
+    def bind(self, params: DVWParams, dt_s: float) -> LostWallLaw:
+        return _ArcRecoveryLaw(self, params, dt_s)
 
-LostWallStrategy = HoldThenSearch | ArcRecovery
+
+class _ArcRecoveryLaw:
+    """``arc_recovery`` on the time lost so far (``dt_s`` per call), with
+    ``approach_turn`` toward ``nearest_bearing`` in the approach phase. Without a wall
+    seen since the reset there is nothing to hold: the timer starts past ``hold_s``."""
+
+    def __init__(self, arc: ArcRecovery, params: DVWParams, dt_s: float) -> None:
+        self._a = arc
+        self._v_max = params.v_max_mps
+        self._side = params.side_sign
+        self._dt_s = dt_s
+        self.reset()
+
+    def reset(self) -> None:
+        self._lost_s = 0.0
+
+    def found(self) -> None:
+        self._lost_s = 0.0
+
+    def lost(self, scan: LaserScan, seen: bool) -> LostWallCommand:
+        a = self._a
+        self._lost_s += self._dt_s
+        phase, v, w = arc_recovery(
+            self._lost_s if seen else a.hold_s + self._lost_s, self._v_max, self._side,
+            hold_s=a.hold_s, arc_v_mps=a.arc_v_mps, arc_radius_m=a.arc_radius_m,
+            timeout_s=a.timeout_s, turn_w_radps=a.turn_w_radps, approach_v_mps=a.approach_v_mps,
+        )  # fmt: skip
+        if phase == "hold" and seen:
+            return _HOLD
+        if phase == "approach":
+            # The nearest return, whatever beam, leads back into the fit range.
+            w_app, drive = approach_turn(nearest_bearing(scan), self._side, a.turn_w_radps)
+            return LostWallCommand("approach", w_app, v if drive else 0.0)
+        if phase == "turn-in-place":
+            return LostWallCommand(phase, w, v, turn_is_set=True)
+        return LostWallCommand(phase if seen else "no-wall", w, v)
 
 
 # ====================================================================== bundle
@@ -564,10 +972,11 @@ _KINDS: dict[str, dict[str, type]] = {
 
 @dataclass(frozen=True)
 class Strategies:
-    """One strategy per decision point of a DVW step.
+    """One strategy per decision point of a DVW step (``DVWPlusController`` composes them).
 
-    ``Strategies()`` is the paper; ``is_paper`` tells ``DVWController`` to run the
-    unchanged ``dvw_core.dvw_step``.
+    ``Strategies()`` is the paper: composed, it gives ``DVWController``'s commands, so a
+    caller that sees ``is_paper`` may run the paper's controller (or its compiled step)
+    instead.
     """
 
     fit: FitStrategy = LeastSquaresFit()

@@ -2,10 +2,11 @@
 line fit, parameter checks and the same-scan cache.
 
 **Canonical frame.** Every baseline computes as if it followed a *right* wall: robot
-frame (REP 103, x forward, y left), wall-side angles negative. ``mirror`` is ``+1`` for a
-right wall and ``-1`` for a left one; a canonical angle ``a`` is the scan angle
-``mirror * a`` and a canonical yaw rate ``w`` is the command's ``mirror * w``. Following
-a left wall is then an exact mirror image of following a right one.
+frame (REP 103, x forward, y left), wall-side angles negative. The mirror is ``-side_sign``
+(``wallfollow.side``: ``+1`` for a right wall, ``-1`` for a left one); a canonical angle
+``a`` is the scan angle ``mirror * a`` and a canonical yaw rate ``w`` is the command's
+``mirror * w``. Following a left wall is then an exact mirror image of following a right
+one.
 
 **Ranges (REP 117).** ``wall_side_ranges`` turns the raw ranges into what the baselines
 read, shape ``(n,)`` metres:
@@ -34,10 +35,10 @@ import numpy.typing as npt
 from ..._checks import real_number
 from ...errors import ConfigError
 from ...scan import LaserScan
+from ...side import check_side, side_sign
 from ..protocol import Command
 
 __all__ = [
-    "SIDES",
     "BaselineParams",
     "CachedController",
     "ScanView",
@@ -45,15 +46,12 @@ __all__ = [
     "check_fraction",
     "check_less",
     "check_positive",
-    "check_side",
     "fit_side_wall",
     "front_clearance",
     "nearest_known",
     "sector_min",
     "wall_side_ranges",
 ]
-
-SIDES = ("right", "left")
 
 
 # ---------------------------------------------------------------------- parameter checks
@@ -74,13 +72,6 @@ def check_fraction(obj: Any, *names: str) -> None:
         if not 0.0 < value <= 1.0:
             raise ConfigError(f"must be in (0, 1], got {value}", field=name)
         object.__setattr__(obj, name, value)
-
-
-def check_side(side: Any) -> float:
-    """Validate ``side`` and return its ``mirror`` (``+1`` right, ``-1`` left)."""
-    if side not in SIDES:
-        raise ConfigError(f"must be 'right' or 'left', got {side!r}", field="side")
-    return 1.0 if side == "right" else -1.0
 
 
 def check_less(obj: Any, low: str, high: str) -> None:
@@ -355,7 +346,8 @@ class CachedController:
     """
 
     def __init__(self, params: BaselineParams, w_max_radps: float) -> None:
-        self._mirror = check_side(params.side)
+        # Canonical = right wall: the mirror is +1 for a right wall, -1 for a left.
+        self._mirror = -side_sign(params.side)
         self._cap_m = params.range_cap_m
         self._axle_m = params.axle_m
         self._v_max = params.v_max_mps
