@@ -40,15 +40,29 @@ def variants() -> dict[str, Strategies]:
 
 
 def plain_rate(strategies: Strategies, repeats: int = 3) -> float:
-    """Median control steps per second of one scene1 paper-sim episode, plain loop."""
+    """Median control steps per second of one scene1 paper-sim episode, plain loop:
+    the paper's ``DVWController`` for ``PAPER``, else ``DVWPlusController``."""
+    import numpy as np
+
+    from wallfollow.control.dvw import DVWController
+    from wallfollow.control.dvw_plus import DVWPlusController
     from wallfollow.runs.profiles import get_profile
-    from wallfollow.tune.trial import run_composed_episode
+    from wallfollow.sim import Lidar, Simulation
+    from wallfollow.sim.world import load_world
 
     prof = get_profile("paper-sim")
     rates = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        trace, _ = run_composed_episode("scene1", prof, {}, strategies, seed=0, duration_s=60.0)
+        world = load_world("scene1")
+        side = world.side or "right"
+        params = prof.dvw_params(side)
+        ctrl = DVWController(params) if strategies.is_paper else DVWPlusController(params, strategies, dt_s=prof.dt_s)
+        sim = Simulation(
+            world, prof.robot, Lidar(prof.lidar), ctrl, dt_s=prof.dt_s, scan_period_s=prof.scan_period_s,
+            rng=np.random.default_rng(0), start=world.start, side=side, d_wall_m=params.d_wall_m,
+        )  # fmt: skip
+        trace = sim.run(60.0)
         rates.append(len(trace.t_s) / (time.perf_counter() - t0))
     return statistics.median(rates)
 

@@ -23,7 +23,7 @@ from _timing import time_per_call_us
 
 from wallfollow import DVWController, DVWParams, LaserScan
 from wallfollow.control import dvw_core
-from wallfollow.control.dvw import beam_tables
+from wallfollow.control.dvw_params import beam_tables
 
 TARGET_US = 20.0
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from wallfollow import DVWController, DVWParams, LaserScan
 from wallfollow.control import strategies as st
+from wallfollow.control.dvw_plus import DVWPlusController
 from wallfollow.runs.episode import run_episode
 
 IMG = Path(__file__).resolve().parents[1] / "docs" / "img"
@@ -62,7 +63,7 @@ def fig_speed() -> None:
     paper, clear = [], []
     for b in dist:
         paper.append(DVWController(DVWParams()).compute_command(wall_scan(0.8, 0.0, 0.0, b)).v_mps)
-        c = DVWController(DVWParams(), st.PAPER.replace(speed=st.ClearanceSpeed(accel_mps2=100.0)))
+        c = DVWPlusController(DVWParams(), st.PAPER.replace(speed=st.ClearanceSpeed(accel_mps2=100.0)), dt_s=0.1)
         clear.append(c.compute_command(wall_scan(0.8, 0.0, 0.0, b)).v_mps)
     fig, ax = plt.subplots(figsize=(5, 2.8), dpi=80)
     ax.plot(dist, paper, label="paper eq. (8) on d_o (eq. 3)")
@@ -79,7 +80,7 @@ def fig_speed() -> None:
 
 def fig_derivative() -> None:
     def run(strategies: st.Strategies | None, period: float, n: int) -> tuple[list[float], list[float]]:
-        ctrl = DVWController(DVWParams(), strategies)
+        ctrl = DVWController(DVWParams()) if strategies is None else DVWPlusController(DVWParams(), strategies, dt_s=0.1)
         rep = round(period / 0.1)
         t, w = [], []
         for k in range(n):
@@ -105,6 +106,24 @@ def fig_derivative() -> None:
     plt.close(fig)
 
 
+def composed_trace(world_name: str, strategies: st.Strategies, *, duration_s: float):  # type: ignore[no-untyped-def]
+    """A ``DVWPlusController`` episode on the plain loop: paper-sim, seed 0, the world's start and side."""
+    from wallfollow.runs.profiles import get_profile
+    from wallfollow.sim import Lidar, Simulation
+    from wallfollow.sim.world import load_world
+
+    prof = get_profile("paper-sim")
+    world = load_world(world_name)
+    side = world.side or "right"
+    params = prof.dvw_params(side)
+    sim = Simulation(
+        world, prof.robot, Lidar(prof.lidar), DVWPlusController(params, strategies, dt_s=prof.dt_s),
+        dt_s=prof.dt_s, scan_period_s=prof.scan_period_s, rng=np.random.default_rng(0),
+        start=world.start, side=side, d_wall_m=params.d_wall_m,
+    )  # fmt: skip
+    return sim.run(duration_s)
+
+
 def fig_lost_wall() -> None:
     fig, ax = plt.subplots(figsize=(5, 3.4), dpi=80)
     res = run_episode("pillar", "dvw", "paper-sim", seed=0)
@@ -114,11 +133,7 @@ def fig_lost_wall() -> None:
     for ctrl, c in (("dvw", "C0"), ("dvw-plus", "C1")):
         tr = run_episode("pillar", ctrl, "paper-sim", seed=0, engine="loop").trace
         ax.plot(tr.x_m, tr.y_m, color=c, lw=1.2, label=ctrl)
-    from wallfollow.runs.profiles import get_profile
-    from wallfollow.tune.trial import run_composed_episode
-
-    tr, _ = run_composed_episode("pillar", get_profile("paper-sim"), {}, st.DVW_PLUS.replace(lost_wall=st.HoldThenSearch()),
-                                 seed=0, duration_s=400.0)  # fmt: skip
+    tr = composed_trace("pillar", st.DVW_PLUS.replace(lost_wall=st.HoldThenSearch()), duration_s=400.0)
     ax.plot(tr.x_m, tr.y_m, color="C2", lw=1, ls="--", label="dvw-plus with the paper's hold-then-search")
     ax.set_aspect("equal")
     ax.set_xlim(4.5, 13.5)

@@ -9,7 +9,7 @@ as plain Python, and the simulator's fast path compiles the very same source wit
 
 Frames (REP 103): robot frame, x forward, y left, angles counter-clockwise. The paper
 follows a wall on the right (negative beam angles); a left wall uses mirrored beam
-angles (see :class:`wallfollow.control.dvw.DVWParams`).
+angles (see :class:`wallfollow.control.dvw_params.DVWParams`).
 
 Sign convention (READING.md point 4). With the fitted line ``y = a x + b`` (eq. 4),
 ``d = |b| / sqrt(1 + a^2)`` and ``theta = atan(a)``, the distance error is signed by the
