@@ -7,9 +7,9 @@ streamed to CSV, and what streaming costs.
    chunk once settled, and the simulated steps per wall second (tracemalloc slows Python
    down, so that rate is a lower bound).
 2. Streaming vs in memory on a shorter run (``--compare-s``), ``--repeats`` times each,
-   interleaved, without tracemalloc: the median wall time of ``Simulation.run(...,
-   sink=TraceSink)`` against ``Simulation.run(...)`` + ``Trace.write_csv`` in this
-   process, and the ratio; then the peak traced memory of each once.
+   interleaved, without tracemalloc: the median wall time of ``run(episode,
+   sink=TraceSink)`` against ``run(episode)`` + ``Trace.write_csv`` (the Python loop
+   both times) in this process, and the ratio; then the peak traced memory of each once.
 
 Usage: ``python benchmarks/bench_soak.py [--duration-s 7200] [--compare-s 1800] [--repeats 3]``
 """
@@ -24,39 +24,27 @@ import time
 import tracemalloc
 from pathlib import Path
 
-import numpy as np
-
 from wallfollow.bench.soak import default_soak_faults, run_soak
-from wallfollow.runs.profiles import get_profile
-from wallfollow.sim.lidar import Lidar
-from wallfollow.sim.simulation import Simulation
+from wallfollow.runs.episode import run
+from wallfollow.runs.spec import Episode, resolve_episode
 from wallfollow.sim.tracesink import TraceSink
-from wallfollow.sim.world_loader import load_world
 
 
-def _sim(seed: int) -> Simulation:
-    from wallfollow.control.registry import make_controller
-
-    prof = get_profile("paper-robot")
-    world = load_world("scene2")
-    params = prof.dvw_params("right")
-    return Simulation(
-        world, prof.robot, Lidar(prof.lidar), make_controller("dvw", dvw_params=params),
-        dt_s=prof.dt_s, scan_period_s=prof.scan_period_s, rng=np.random.default_rng(seed),
-        stop_at_lap=False, stop_on_collision=False, faults=default_soak_faults(),
-    )  # fmt: skip
+def _episode(duration_s: float) -> Episode:
+    return resolve_episode("scene2", "dvw", "paper-robot", seed=0, duration_s=duration_s,
+                           faults=default_soak_faults(), stop_at_lap=False, stop_on_collision=False)  # fmt: skip
 
 
 def _streamed(path: Path, duration_s: float) -> float:
     t0 = time.perf_counter()
     with TraceSink(path, overwrite=True) as sink:
-        _sim(0).run(duration_s, sink=sink)
+        run(_episode(duration_s), sink=sink)
     return time.perf_counter() - t0
 
 
 def _in_memory(path: Path, duration_s: float) -> float:
     t0 = time.perf_counter()
-    _sim(0).run(duration_s).write_csv(path, overwrite=True)
+    run(_episode(duration_s), engine="loop").trace.write_csv(path, overwrite=True)
     return time.perf_counter() - t0
 
 

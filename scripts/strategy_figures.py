@@ -17,7 +17,8 @@ import numpy as np
 from wallfollow import DVWController, DVWParams, LaserScan
 from wallfollow.control import strategies as st
 from wallfollow.control.dvw_plus import DVWPlusController
-from wallfollow.runs.episode import run_episode
+from wallfollow.runs.episode import run
+from wallfollow.runs.spec import resolve_episode
 
 IMG = Path(__file__).resolve().parents[1] / "docs" / "img"
 
@@ -107,31 +108,18 @@ def fig_derivative() -> None:
 
 
 def composed_trace(world_name: str, strategies: st.Strategies, *, duration_s: float):  # type: ignore[no-untyped-def]
-    """A ``DVWPlusController`` episode on the plain loop: paper-sim, seed 0, the world's start and side."""
-    from wallfollow.runs.profiles import get_profile
-    from wallfollow.sim import Lidar, Simulation
-    from wallfollow.sim.world import load_world
-
-    prof = get_profile("paper-sim")
-    world = load_world(world_name)
-    side = world.side or "right"
-    params = prof.dvw_params(side)
-    sim = Simulation(
-        world, prof.robot, Lidar(prof.lidar), DVWPlusController(params, strategies, dt_s=prof.dt_s),
-        dt_s=prof.dt_s, scan_period_s=prof.scan_period_s, rng=np.random.default_rng(0),
-        start=world.start, side=side, d_wall_m=params.d_wall_m,
-    )  # fmt: skip
-    return sim.run(duration_s)
+    """A dvw-plus episode with ``strategies``: paper-sim, seed 0, the world's start and side."""
+    return run(resolve_episode(world_name, "dvw-plus", "paper-sim", strategies=strategies, duration_s=duration_s)).trace
 
 
 def fig_lost_wall() -> None:
     fig, ax = plt.subplots(figsize=(5, 3.4), dpi=80)
-    res = run_episode("pillar", "dvw", "paper-sim", seed=0)
+    res = run(resolve_episode("pillar", "dvw", "paper-sim", seed=0))
     world = res.world
     for seg in np.asarray(world.segments):
         ax.plot(seg[[0, 2]], seg[[1, 3]], "k-", lw=1)
     for ctrl, c in (("dvw", "C0"), ("dvw-plus", "C1")):
-        tr = run_episode("pillar", ctrl, "paper-sim", seed=0, engine="loop").trace
+        tr = run(resolve_episode("pillar", ctrl, "paper-sim", seed=0), engine="loop").trace
         ax.plot(tr.x_m, tr.y_m, color=c, lw=1.2, label=ctrl)
     tr = composed_trace("pillar", st.DVW_PLUS.replace(lost_wall=st.HoldThenSearch()), duration_s=400.0)
     ax.plot(tr.x_m, tr.y_m, color="C2", lw=1, ls="--", label="dvw-plus with the paper's hold-then-search")

@@ -428,12 +428,13 @@ def test_dt_s_changes_nothing_in_paper_mode_and_drives_the_rate_of_unstamped_sca
     assert e.value.field == "dt_s"
 
 
-def test_run_episode_passes_the_profiles_control_step(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_runner_passes_the_profiles_control_step(monkeypatch: pytest.MonkeyPatch) -> None:
     import dataclasses
 
     from wallfollow.control import registry
-    from wallfollow.runs.episode import run_episode
+    from wallfollow.runs.episode import run
     from wallfollow.runs.profiles import get_profile
+    from wallfollow.runs.spec import resolve_episode
 
     seen: list[float] = []
     real = registry.make_controller
@@ -444,7 +445,7 @@ def test_run_episode_passes_the_profiles_control_step(monkeypatch: pytest.Monkey
 
     monkeypatch.setattr(registry, "make_controller", spy)
     prof = dataclasses.replace(get_profile("paper-sim"), dt_s=0.05)
-    result = run_episode("pillar", "dvw-plus", prof, seed=0, duration_s=0.5)
+    result = run(resolve_episode("pillar", "dvw-plus", prof, seed=0, duration_s=0.5))
     assert seen == [0.05] and len(result.trace.t_s) == 10
 
 

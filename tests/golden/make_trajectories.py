@@ -10,7 +10,7 @@ CSV is ``Trace.write_csv`` (every per-step column); the JSON holds ``Trace.meta(
 digest of the world's geometry, so ``tests/sim/test_simulation.py`` can tell a changed
 world from changed dynamics. The scenarios draw no random numbers (numpy does not
 promise the same ``Generator`` stream across versions; determinism under noise is
-tested directly in ``test_simulation.py`` and ``test_fast.py``):
+tested directly in ``test_simulation.py`` and ``tests/runs/test_compiled.py``):
 
 * ``scene1_paper_sim``: the paper's simulation: 360-beam 1-degree 5 m lidar every
   0.1 s step, ideal robot, v_max 1 m/s;

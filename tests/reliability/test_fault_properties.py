@@ -107,7 +107,7 @@ def test_dvw_commands_stay_finite_and_bounded_under_faults(faults, world, side, 
 )
 def test_every_controller_is_safe_on_faulted_messy_scans(name, scans, faults, side, seed) -> None:
     v_max = 0.6
-    ctrl = make_controller(name, side=side, v_max_mps=v_max, axle_m=0.3)
+    ctrl = make_controller(name, side=side, v_max_mps=v_max, axle_m=0.3, dt_s=0.1)
     inj = FaultInjector(faults, np.random.default_rng(seed), dt_s=0.1, axle_m=0.3)
     ctrl.reset()
     for k, scan in enumerate(scans * 2):  # twice: derivative terms see a history

@@ -165,7 +165,7 @@ def make_controller(
         strategies: a ``control.strategies.Strategies`` for ``dvw-plus`` (default
             ``DVW_PLUS``); any other controller rejects it.
         dt_s: the control period the controller will be called at, seconds (> 0;
-            ``run_episode`` passes the profile's). ``dvw-plus`` counts its
+            the runner passes the profile's). ``dvw-plus`` counts its
             acceleration limit, lost-wall timers and (for unstamped scans) its rates
             in it; the baselines take it as the step time of unstamped scans
             (``control_period_s``); the paper's ``dvw`` works per call and ignores it.

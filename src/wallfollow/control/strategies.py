@@ -678,8 +678,8 @@ class FilteredRate:
     slower than the loop no longer makes the D term pulse.
 
     Scans without a ``stamp_s`` are taken to be one control period apart: the
-    controller's ``dt_s`` (``DVWPlusController(..., dt_s=)``, which the registry and
-    ``run_episode`` set from the profile's control step).
+    controller's ``dt_s`` (``DVWPlusController(..., dt_s=)``, which the runner
+    sets from the profile's control step through the registry).
 
     Attributes:
         tau_s: time constant of the low-pass filter, seconds (>= 0).

@@ -201,23 +201,28 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
         render_size_px: int = 400,
     ) -> None:
         from ..control.dvw import DVWController
-        from ..runs.profiles import get_profile
+        from ..runs.spec import resolve_episode
         from ..sim.lidar import Lidar
-        from ..sim.simulation import resolve_side, validate_start, world_arrays
-        from ..sim.stepper import Stepper
-        from ..sim.world import World
-        from ..sim.world_loader import load_world
+        from ..sim.simulation import validate_start, world_arrays
+        from ..sim.stepper import Stepper, num_steps
 
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(f"expected None or 'rgb_array', got {render_mode!r}", field="render_mode")
-        if not (isinstance(time_limit_s, (int, float)) and math.isfinite(time_limit_s) and time_limit_s > 0):
-            raise ConfigError(f"must be a finite number > 0, got {time_limit_s!r}", field="time_limit_s")
         if not (isinstance(d_wall_m, (int, float)) and math.isfinite(d_wall_m) and d_wall_m > 0):
             raise ConfigError(f"must be a finite number > 0, got {d_wall_m!r}", field="d_wall_m")
+        # The episode is described and checked by the one resolver; the policy is the
+        # agent, so it names no controller.
+        try:
+            episode = resolve_episode(world, None, profile, side=side, start=start, duration_s=time_limit_s)
+        except ConfigError as err:
+            if err.field != "duration_s":
+                raise
+            raise ConfigError(err.message, source=err.source, field="time_limit_s") from None
+        self.episode = episode
         self.render_mode = render_mode
-        self.profile = get_profile(profile)
-        self.world = world if isinstance(world, World) else load_world(str(world))
-        self.side = resolve_side(side, self.world)
+        self.profile = episode.profile
+        self.world = episode.world
+        self.side = episode.side
         self.robot = self.profile.robot
         self.lidar = Lidar(self.profile.lidar)
         self.dt_s = self.profile.dt_s
@@ -228,8 +233,8 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
         self.render_size_px = int(render_size_px)
         self._segments, self._circles = world_arrays(self.world)
         self._validate_start = validate_start
-        self.start = validate_start(self.world, start, self.robot.body_radius_m, self._segments, self._circles)
-        self.max_steps = int(math.floor(time_limit_s / self.dt_s + 1e-9))
+        self.start = episode.start
+        self.max_steps = num_steps(episode.duration_s, self.dt_s)
         self._sign = side_sign(self.side)
         self._stepper = Stepper(
             self._segments,

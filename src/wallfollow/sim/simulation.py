@@ -37,7 +37,7 @@ gets each step, and, inside the stepper, alters the command before actuation and
 twist after it. Its random numbers come from generators spawned from ``rng`` (the
 episode's own stream is not advanced), so with no faults, or faults at level 0, the
 trace is unchanged bit for bit. The compiled episode (``wallfollow.runs.compiled``) has
-no fault hooks: ``runs.episode.run_episode`` runs episodes with faults on this loop.
+no fault hooks: ``runs.episode.run`` runs episodes with faults on this loop.
 
 Long runs (``run(duration_s, sink=...)``): the rows are handed to a sink (e.g.
 ``wallfollow.sim.tracesink.TraceSink``, which streams them to CSV) in chunks of
