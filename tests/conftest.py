@@ -3,4 +3,21 @@
 Its presence puts ``tests/`` on ``sys.path`` (pytest's default "prepend" import mode), so
 tests in any subdirectory can ``import strategies`` (the shared Hypothesis strategies and
 synthetic scans).
+
+It also registers the Hypothesis profiles. ``ci`` is derandomized and keeps no example
+database: every CI run draws the same examples, so a red CI means the code changed, not
+the dice. ``dev`` (the default off CI) draws fresh examples each run and remembers the
+failing ones in ``.hypothesis/``, which is how a developer finds new counterexamples.
+``HYPOTHESIS_PROFILE=ci`` selects the CI profile anywhere, e.g. to reproduce a CI run.
 """
+
+from __future__ import annotations
+
+import os
+
+from hypothesis import settings
+
+settings.register_profile("ci", derandomize=True, database=None, print_blob=True)
+settings.register_profile("dev")
+_ON_CI = os.environ.get("CI", "").lower() not in ("", "0", "false")
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if _ON_CI else "dev"))

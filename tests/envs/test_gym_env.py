@@ -15,7 +15,7 @@ import pytest
 gym = pytest.importorskip("gymnasium")
 
 from gymnasium.utils.env_checker import check_env  # noqa: E402
-from hypothesis import given, settings  # noqa: E402
+from hypothesis import example, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from wallfollow import DVWController  # noqa: E402
@@ -244,13 +244,21 @@ _SCENE2 = load_world("scene2")
 @settings(max_examples=100, deadline=None)
 @given(x=st.floats(0.3, 23.7), y=st.floats(0.3, 13.7), yaw=st.floats(-math.pi, math.pi),
        side=st.sampled_from([-1.0, 1.0]), circles=st.booleans())
+# On scene2's wall x = 7 (7 <= y <= 12): distance 0, where no direction along the wall exists.
+@example(x=7.0, y=8.979, yaw=3.1356, side=-1.0, circles=True)
 def test_side_wall_tangent_matches_the_simulators_distance(x, y, yaw, side, circles):
+    """Every pose: nothing on the side -> (0, 0, inf); a pose on a wall (distance 0, the
+    simulator's too) -> (0, 0, 0), since no direction is defined there; else a unit
+    tangent at the simulator's distance."""
     world = _SCENE2 if circles else _OFFICE
     seg, circ = world.segments, world.circles
     tx, ty, d = side_wall_tangent(x, y, yaw, side, seg, circ)
     want = side_wall_distance(x, y, yaw, side, seg, circ)
     if math.isinf(want):
         assert math.isinf(d) and (tx, ty) == (0.0, 0.0)
+        return
+    if d == 0.0:
+        assert want == 0.0 and (tx, ty) == (0.0, 0.0)
         return
     if circ.shape[0] == 0:
         assert d == pytest.approx(want, rel=1e-9, abs=1e-12)
