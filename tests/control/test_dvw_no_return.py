@@ -19,8 +19,9 @@ CORRIDOR_SEGMENTS = [[-5.0, -0.8, 60.0, -0.8], [-5.0, 2.2, 60.0, 2.2]]
 
 
 def _corridor_scan(no_return: float) -> LaserScan:
-    return strategies.segments_scan(CORRIDOR_SEGMENTS, "paper", range_min_m=0.15,
-                                    range_max_m=RANGE_MAX_M, no_return=no_return)
+    return strategies.segments_scan(
+        CORRIDOR_SEGMENTS, "paper", range_min_m=0.15, range_max_m=RANGE_MAX_M, no_return=no_return
+    )
 
 
 def _numbers(scan: LaserScan) -> tuple[float, ...]:
