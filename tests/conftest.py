@@ -14,10 +14,30 @@ failing ones in ``.hypothesis/``, which is how a developer finds new counterexam
 from __future__ import annotations
 
 import os
+from pathlib import Path
+from typing import Any
 
+import pytest
 from hypothesis import settings
 
 settings.register_profile("ci", derandomize=True, database=None, print_blob=True)
 settings.register_profile("dev")
 _ON_CI = os.environ.get("CI", "").lower() not in ("", "0", "false")
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if _ON_CI else "dev"))
+
+
+@pytest.fixture
+def saved_figures(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
+    """``{file name: matplotlib Figure}`` of every figure saved while the test runs, so a
+    plot test can read back what was drawn (line data, labels) rather than file sizes."""
+    from matplotlib.figure import Figure
+
+    saved: dict[str, Any] = {}
+    savefig = Figure.savefig
+
+    def record(self: Any, fname: Any, *args: Any, **kwargs: Any) -> Any:
+        saved[Path(fname).name] = self
+        return savefig(self, fname, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", record)
+    return saved
