@@ -6,7 +6,9 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 
+import numpy as np
 import pytest
 
 from wallfollow.bench.engine import EpisodeRecord
@@ -33,7 +35,7 @@ def test_the_parser_stands_alone() -> None:
     assert args.func.__name__ == "run_stress" and args.levels is None and args.world == "scene2"
 
 
-def test_tiny_sweep_writes_every_file(tmp_path, capsys) -> None:
+def test_tiny_sweep_writes_every_file(tmp_path, capsys, saved_figures) -> None:
     out = tmp_path / "st"
     argv = ["stress", "--controller", "dvw", "--world", "corridor", "--fault", "dropout",
             "--levels", "0", "0.97", "--seeds", "2", "--duration-s", "12", "--jobs", "1",
@@ -53,6 +55,13 @@ def test_tiny_sweep_writes_every_file(tmp_path, capsys) -> None:
     # Nearly blind, DVW loses the wall: its error or its progress must differ from clean.
     clean, blind = rows
     assert (clean["mean_wall_error_m"], clean["mean_speed_mps"]) != (blind["mean_wall_error_m"], blind["mean_speed_mps"])
+    # stress.png draws stress.csv: one dvw line per panel, level on x.
+    axes = saved_figures["stress.png"].axes
+    for ax, column in zip(axes, ("collision_rate", "lap_rate", "mean_wall_error_m"), strict=True):
+        [line] = ax.get_lines()
+        assert line.get_label() == "dvw" and ax.get_xlabel() == "dropout level (probability)"
+        assert list(line.get_xdata()) == [0.0, 0.97]
+        assert list(line.get_ydata()) == pytest.approx([float(r[column]) for r in rows])
     assert "dvw:" in capsys.readouterr().out
     assert _main(argv) == 2  # out is not empty now
     assert "not empty" in capsys.readouterr().err
@@ -89,14 +98,43 @@ def test_grid_order_and_refused_levels() -> None:
     assert err.value.field == "levels"
 
 
-def test_summary_rates_and_first_collision() -> None:
-    def rec(i, level, seed, coll, lap, err):
-        spec = StressSpec(index=i, world="w", controller="c", profile="p", seed=seed, duration_s=1.0,
-                          fault="noise", level=level)  # fmt: skip
-        m = {"collisions": coll, "lap_completed": lap, "mean_abs_wall_error_m": err, "mean_speed_mps": 0.5,
-             "distance_travelled_m": 10.0 + i}
-        return EpisodeRecord(spec=spec, metrics=m)
+def _rec(i, level, seed, coll, lap, err, controller="c"):
+    spec = StressSpec(index=i, world="w", controller=controller, profile="p", seed=seed, duration_s=1.0,
+                      fault="noise", level=level)  # fmt: skip
+    m = {"collisions": coll, "lap_completed": lap, "mean_abs_wall_error_m": err, "mean_speed_mps": 0.5,
+         "distance_travelled_m": 10.0 + i}
+    return EpisodeRecord(spec=spec, metrics=m)
 
+
+def test_stress_plot_draws_each_controller_per_panel(tmp_path, saved_figures) -> None:
+    from wallfollow.bench.stress_plots import plot_stress
+
+    # "a": two seeds per level, given out of level order; "b": its level 0.2 all failed.
+    recs = [_rec(0, 0.2, 0, 1, False, 0.6, "a"), _rec(1, 0.2, 1, 0, True, 0.4, "a"),
+            _rec(2, 0.0, 0, 0, True, 0.1, "a"), _rec(3, 0.0, 1, 0, True, 0.3, "a"),
+            _rec(4, 0.0, 0, 0, False, 0.2, "b")]  # fmt: skip
+    spec = StressSpec(index=5, world="w", controller="b", profile="p", seed=0, duration_s=1.0,
+                      fault="noise", level=0.2)  # fmt: skip
+    plot_stress(summarize_stress([*recs, EpisodeRecord.failure(spec, RuntimeError("x"))]), tmp_path / "s.png")
+    axes = saved_figures["s.png"].axes
+    want = {  # panel -> controller -> y at levels (0, 0.2); nan where every episode failed
+        "collision rate": {"a": [0.0, 0.5], "b": [0.0, math.nan]},
+        "lap completion rate": {"a": [1.0, 0.5], "b": [0.0, math.nan]},
+        "mean |true wall error| (m)": {"a": [0.2, 0.5], "b": [0.2, math.nan]},
+    }
+    assert [ax.get_ylabel() for ax in axes] == list(want)
+    for ax in axes:
+        assert ax.get_xlabel() == "noise level (m)"
+        lines = {ln.get_label(): ln for ln in ax.get_lines()}
+        assert set(lines) == {"a", "b"} and lines["a"].get_color() != lines["b"].get_color()
+        for controller, ys in want[ax.get_ylabel()].items():
+            assert list(lines[controller].get_xdata()) == [0.0, 0.2]
+            np.testing.assert_allclose(lines[controller].get_ydata(), ys, atol=1e-12)
+    assert [t.get_text() for t in axes[0].get_legend().get_texts()] == ["a", "b"]
+
+
+def test_summary_rates_and_first_collision() -> None:
+    rec = _rec
     recs = [rec(0, 0.0, 0, 0, True, 0.1), rec(1, 0.0, 1, 0, True, 0.3),
             rec(2, 0.1, 0, 1, False, 0.5), rec(3, 0.1, 1, 0, True, None)]  # fmt: skip
     failed = EpisodeRecord.failure(StressSpec(index=4, world="w", controller="c", profile="p", seed=2,
