@@ -60,6 +60,18 @@ def _templates(base: Path) -> dict[str, bytes]:
     return out
 
 
+def _assert_replayed_or_refused(out, scans_in_template: int = 6) -> None:
+    """A ``ConfigError`` on the bag (``check_bag`` has checked that it names the file),
+    or a replay of no more scans than the template holds, one finite command per scan
+    used."""
+    if isinstance(out, ConfigError):
+        assert out.field == "bag", out
+        return
+    assert out.scans_read <= scans_in_template and out.scans_used + out.skipped == out.scans_read
+    assert len(out.v_mps) == len(out.w_radps) == out.scans_used
+    assert np.isfinite(out.v_mps).all() and np.isfinite(out.w_radps).all()
+
+
 @pytest.fixture(scope="module")
 def bags():
     with tempfile.TemporaryDirectory() as d:
@@ -72,6 +84,7 @@ def test_the_templates_replay(bags, suffix) -> None:
     base, templates = bags
     result = check_bag(templates[suffix], base / f"ok{suffix}")
     assert isinstance(result, ReplayResult) and result.scans_used == 6
+    _assert_replayed_or_refused(result)
 
 
 @pytest.mark.parametrize("suffix", [".bag", ".mcap", ".db3"])
@@ -81,7 +94,9 @@ def test_every_truncation_point_class(bags, suffix) -> None:
     data = templates[suffix]
     cuts = sorted({0, 1, 7, 13, *np.linspace(16, len(data) - 1, 25).astype(int).tolist()})
     outcomes = [check_bag(data[:cut], base / f"cut{suffix}") for cut in cuts]
-    assert isinstance(outcomes[0], ConfigError)
+    assert all(isinstance(out, ConfigError) for out in outcomes[:4])  # no header: nothing to read
+    for out in outcomes:
+        _assert_replayed_or_refused(out)
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
@@ -101,7 +116,7 @@ def test_corrupted_bags(bags, suffix, flips, cut, splice) -> None:
         b[at : at + len(splice[1])] = splice[1]
     if cut is not None:
         b = b[: int(cut * len(b))]
-    check_bag(bytes(b), base / f"fuzz{suffix}")
+    _assert_replayed_or_refused(check_bag(bytes(b), base / f"fuzz{suffix}"))
 
 
 @pytest.mark.parametrize("length", [2**64 - 1, 2**40])
@@ -124,4 +139,5 @@ def test_truncated_bags_are_config_errors_not_library_errors(bags, suffix) -> No
     data = templates[suffix]
     for frac in (0.3, 0.5, 0.7, 0.9):
         out = check_bag(data[: int(len(data) * frac)], base / f"trunc{suffix}")
-        assert isinstance(out, (ConfigError, ReplayResult))
+        assert isinstance(out, ConfigError) and out.field == "bag", out
+        assert "cannot read the bag" in str(out)
