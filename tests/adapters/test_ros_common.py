@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from pathlib import Path
 from types import SimpleNamespace
@@ -31,8 +30,6 @@ from wallfollow.adapters.ros_common import (
 )
 from wallfollow.errors import ConfigError
 
-_HAS_DVW = importlib.util.find_spec("wallfollow.control.dvw") is not None
-needs_dvw = pytest.mark.skipif(not _HAS_DVW, reason="wallfollow.control.dvw (DVWParams) not there yet")
 DOCS_ROS = Path(__file__).resolve().parents[2] / "docs" / "ros"
 
 
@@ -465,7 +462,6 @@ def test_node_params_defaults_and_errors() -> None:
 
 
 # ---------------------------------------------------------------------- DVW parameters
-@needs_dvw
 def test_ros_params_map_onto_dvw_params_by_field_name() -> None:
     from wallfollow.adapters.ros_common import split_ros_params
     from wallfollow.control.dvw import DVWParams
@@ -481,7 +477,6 @@ def test_ros_params_map_onto_dvw_params_by_field_name() -> None:
     assert node.scan_timeout_s == 0.3
 
 
-@needs_dvw
 def test_degree_spellings_of_angle_params() -> None:
     from wallfollow.adapters.ros_common import split_ros_params
 
@@ -493,7 +488,6 @@ def test_degree_spellings_of_angle_params() -> None:
     assert info.value.source == "ROS parameters of /wf"
 
 
-@needs_dvw
 @pytest.mark.parametrize(
     "values, field",
     [({"kp_thta": 0.3}, "kp_thta"), ({"side": "up"}, "side"), ({"v_max_mps": -1.0}, "v_max_mps"),
@@ -509,7 +503,6 @@ def test_bad_params_name_the_parameter_and_the_node(values: dict[str, Any], fiel
         assert "kp_theta" in str(info.value) and "scan_timeout_s" in str(info.value)  # lists valid names
 
 
-@needs_dvw
 def test_params_round_trip_through_ros_values() -> None:
     from wallfollow.adapters.ros_common import dvw_params_to_ros, split_ros_params
     from wallfollow.control.dvw import DVWParams
@@ -520,7 +513,6 @@ def test_params_round_trip_through_ros_values() -> None:
     assert split_ros_params(ros, source="s")[0].to_dict() == p.to_dict()
 
 
-@needs_dvw
 def test_ros2_declares_defaults_but_not_the_twin_of_a_given_angle() -> None:
     from wallfollow.adapters.ros_common import (
         ros_param_defaults,
@@ -537,7 +529,6 @@ def test_ros2_declares_defaults_but_not_the_twin_of_a_given_angle() -> None:
     assert dvw.kp_d == 0.25
 
 
-@needs_dvw
 def test_the_documented_params_files_load_and_agree() -> None:
     import yaml
 
@@ -709,7 +700,6 @@ def test_message_sink_markers_diagnostics_and_log() -> None:
     assert sent["log"] == [(Level.WARN, "wallfollow: x")]
 
 
-@needs_dvw
 def test_build_node_logic_from_ros_params() -> None:
     from wallfollow.adapters.ros_common import build_node_logic
 

@@ -2,16 +2,12 @@
 
 from __future__ import annotations
 
-import importlib.util
-
 import numpy as np
 import pytest
 
 from wallfollow import Controller, LaserScan
 from wallfollow.control.registry import CONTROLLERS, controller_names, make_controller
 from wallfollow.errors import ConfigError
-
-_HAS_DVW = importlib.util.find_spec("wallfollow.control.dvw") is not None
 
 
 def _corridor_scan() -> LaserScan:
@@ -75,7 +71,6 @@ def test_each_baseline_builds_and_runs(name: str, side: str) -> None:
     assert cmd.v_right_mps - cmd.v_left_mps == pytest.approx(cmd.w_radps * 0.4)
 
 
-@pytest.mark.skipif(not _HAS_DVW, reason="control/dvw.py has not landed yet")
 def test_dvw_builds_from_shared_settings_and_from_params() -> None:
     from wallfollow.control.dvw import DVWController, DVWParams
 
