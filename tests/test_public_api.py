@@ -5,6 +5,7 @@ optional)."""
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -37,12 +38,19 @@ def test_every_exported_name_exists() -> None:
 
 
 def test_import_needs_numpy_only() -> None:
+    # What `import wallfollow` itself adds to sys.modules, in a child started with -S: no
+    # site hooks (.pth files run at start-up, like the ros-* wheels' one that imports its
+    # bootstrapper in every interpreter), this interpreter's path standing in for site's.
+    path = [str(Path(wallfollow.__file__).resolve().parents[1]), *(p for p in sys.path if p)]
     code = (
-        "import json, sys; import wallfollow; "
-        "print(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))"
+        "import json, sys; before = set(sys.modules); import wallfollow; "
+        "print(json.dumps(sorted({m.split('.')[0] for m in set(sys.modules) - before})))"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(path)}
+    out = subprocess.run([sys.executable, "-S", "-c", code], env=env, capture_output=True, text=True,
+                         check=True).stdout  # fmt: skip
     top_level = set(json.loads(out))
+    assert {"wallfollow", "numpy"} <= top_level  # the import did happen, here
     for heavy in ("yaml", "matplotlib", "numba", "PIL", "rich", "hypothesis", "dask", "rosbags",
                   "gymnasium", "irsim", "shapely"):
         assert heavy not in top_level, f"import wallfollow imported {heavy}"
