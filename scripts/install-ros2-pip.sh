@@ -10,11 +10,26 @@
 # sensor_msgs, geometry_msgs, ... that would shadow ROS 1's in the ROS 1 test's bridge.
 # Idempotent (reinstalls only when pyproject.toml changed). When the wheels cannot be
 # installed here (another platform or Python) it says so and exits 0; the ROS 2 node
-# test then skips with that reason. With a real ROS 2 install, just source it instead.
+# test then skips with that reason. On CI (CI set, not "false" or "0") it exits 1
+# instead: CI runs that test, it must not skip it. With a real ROS 2 install, just
+# source it instead.
 set -eu
 cd "$(dirname "$0")/.."
 VENV=${WALLFOLLOW_ROS2_VENV:-.venv/ros2}
 stamp="$VENV/.installed-ros2"
+
+# cannot_install REASON: no working rclpy here. A failure on CI; a skip elsewhere.
+cannot_install() {
+    case "${CI:-}" in
+        "" | 0 | false | False | FALSE) ;;
+        *)
+            echo "install-ros2-pip: $1; CI needs rclpy for the ROS 2 node test" >&2
+            exit 1
+            ;;
+    esac
+    echo "install-ros2-pip: $1; skipping (the ROS 2 node test will be skipped)"
+    exit 0
+}
 
 if [ -f "$stamp" ] && [ ! pyproject.toml -nt "$stamp" ] && "$VENV/bin/python" -c 'import rclpy' 2>/dev/null; then
     echo "install-ros2-pip: $VENV already has rclpy"
@@ -29,8 +44,7 @@ for candidate in python3.11 python3.12 python3.13 python3.10 python3; do
     fi
 done
 if [ -z "$py" ]; then
-    echo "install-ros2-pip: no Python >= 3.10 on PATH; skipping (the ROS 2 node test will be skipped)"
-    exit 0
+    cannot_install "no Python >= 3.10 on PATH"
 fi
 echo "install-ros2-pip: installing rclpy from PyPI into $VENV (about 200 MB)"
 if ! { [ -x "$VENV/bin/python" ] || "$py" -m venv "$VENV"; } ||
@@ -38,8 +52,7 @@ if ! { [ -x "$VENV/bin/python" ] || "$py" -m venv "$VENV"; } ||
     ! "$VENV/bin/python" -m pip install -q -e ".[ros2]" ||
     ! ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_LOCALHOST_ONLY=1 "$VENV/bin/python" -c \
         'import rclpy, rclpy.node, sensor_msgs.msg; rclpy.init(); rclpy.shutdown()' 2>/dev/null; then
-    echo "install-ros2-pip: could not install a working rclpy from PyPI for $("$py" --version 2>&1) here; skipping (the ROS 2 node test will be skipped)"
-    exit 0
+    cannot_install "could not install a working rclpy from PyPI for $("$py" --version 2>&1) here"
 fi
 touch "$stamp"
 echo "install-ros2-pip: done"
