@@ -3,7 +3,6 @@ node logic. The parameter mapping is tested in ``test_ros_params.py``."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from pathlib import Path
 from types import SimpleNamespace
@@ -29,8 +28,6 @@ from wallfollow.adapters.safety import (
 from wallfollow.errors import ConfigError
 from wallfollow.runs.markers import MarkerSpec, fill_marker, wall_markers
 
-_HAS_DVW = importlib.util.find_spec("wallfollow.control.dvw") is not None
-needs_dvw = pytest.mark.skipif(not _HAS_DVW, reason="wallfollow.control.dvw (DVWParams) not there yet")
 DOCS_ROS = Path(__file__).resolve().parents[2] / "docs" / "ros"
 
 
@@ -594,7 +591,6 @@ def test_message_sink_markers_diagnostics_and_log() -> None:
     assert sent["log"] == [(Level.WARN, "wallfollow: x")]
 
 
-@needs_dvw
 def test_build_node_logic_from_ros_params() -> None:
     from wallfollow.adapters.node_logic import build_node_logic
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from pathlib import Path
 from typing import Any
@@ -13,8 +12,6 @@ import pytest
 from wallfollow.adapters.ros_params import NodeParams
 from wallfollow.errors import ConfigError
 
-_HAS_DVW = importlib.util.find_spec("wallfollow.control.dvw") is not None
-needs_dvw = pytest.mark.skipif(not _HAS_DVW, reason="wallfollow.control.dvw (DVWParams) not there yet")
 DOCS_ROS = Path(__file__).resolve().parents[2] / "docs" / "ros"
 
 
@@ -38,7 +35,6 @@ def test_node_params_defaults_and_errors() -> None:
 
 
 # ---------------------------------------------------------------------- DVW parameters
-@needs_dvw
 def test_ros_params_map_onto_dvw_params_by_field_name() -> None:
     from wallfollow.adapters.ros_params import split_ros_params
     from wallfollow.control.dvw import DVWParams
@@ -54,7 +50,6 @@ def test_ros_params_map_onto_dvw_params_by_field_name() -> None:
     assert node.scan_timeout_s == 0.3
 
 
-@needs_dvw
 def test_degree_spellings_of_angle_params() -> None:
     from wallfollow.adapters.ros_params import split_ros_params
 
@@ -66,7 +61,6 @@ def test_degree_spellings_of_angle_params() -> None:
     assert info.value.source == "ROS parameters of /wf"
 
 
-@needs_dvw
 @pytest.mark.parametrize(
     "values, field",
     [({"kp_thta": 0.3}, "kp_thta"), ({"side": "up"}, "side"), ({"v_max_mps": -1.0}, "v_max_mps"),
@@ -82,7 +76,6 @@ def test_bad_params_name_the_parameter_and_the_node(values: dict[str, Any], fiel
         assert "kp_theta" in str(info.value) and "scan_timeout_s" in str(info.value)  # lists valid names
 
 
-@needs_dvw
 def test_params_round_trip_through_ros_values() -> None:
     from wallfollow.adapters.ros_params import dvw_params_to_ros, split_ros_params
     from wallfollow.control.dvw import DVWParams
@@ -93,7 +86,6 @@ def test_params_round_trip_through_ros_values() -> None:
     assert split_ros_params(ros, source="s")[0].to_dict() == p.to_dict()
 
 
-@needs_dvw
 def test_ros2_declares_defaults_but_not_the_twin_of_a_given_angle() -> None:
     from wallfollow.adapters.ros_params import (
         ros_param_defaults,
@@ -110,7 +102,6 @@ def test_ros2_declares_defaults_but_not_the_twin_of_a_given_angle() -> None:
     assert dvw.kp_d == 0.25
 
 
-@needs_dvw
 def test_the_documented_params_files_load_and_agree() -> None:
     import yaml
 
