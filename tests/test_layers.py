@@ -4,7 +4,7 @@ Every ``import`` in src/wallfollow is read with ``ast``: at module level, inside
 functions and under ``TYPE_CHECKING`` alike, since each is a dependency of the module
 that writes it. A module may import from its own part (``sim`` from ``sim``) and from
 any part of a lower layer, never from a part of its own layer or above; and the module
-graph has no cycle.
+graph has no cycle. No module reaches into another's private (``_name``) names.
 """
 
 from __future__ import annotations
@@ -125,6 +125,53 @@ def test_no_import_cycle():
         if node not in state:
             visit(node)
     assert not cycles, "import cycles:\n" + "\n".join(" -> ".join(c) for c in cycles)
+
+
+def _label(path: Path) -> str:
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
+
+
+def private_uses(name: str, path: Path, known: set[str]) -> Iterator[str]:
+    """``file:line: what`` for each private name of another module that ``path`` uses:
+    ``from m import _x`` or ``m._x`` on a module ``m`` of the package."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    aliases: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            base = package.split(".")[: len(package.split(".")) - (node.level - 1)] if node.level else []
+            stem = ".".join(base + ([node.module] if node.module else []))
+            for a in node.names:
+                if a.name.startswith("_") and not a.name.startswith("__"):
+                    yield f"{_label(path)}:{node.lineno}: from {stem} import {a.name}"
+                elif f"{stem}.{a.name}" in known:
+                    aliases.add(a.asname or a.name)
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name in known and a.asname:
+                    aliases.add(a.asname)
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases
+                and node.attr.startswith("_") and not node.attr.startswith("__")):
+            yield f"{_label(path)}:{node.lineno}: {node.value.id}.{node.attr}"
+
+
+def test_no_private_name_is_used_across_modules():
+    mods = modules()
+    known = set(mods)
+    found = [use for name, path in mods.items() for use in private_uses(name, path, known)]
+    assert not found, "private names used across modules:\n" + "\n".join(found)
+
+
+@pytest.mark.parametrize(
+    "source",
+    ["from .robot import _helper\n", "from . import robot\nrobot._helper()\n"],
+)
+def test_the_private_name_check_sees_both_spellings(tmp_path, source):
+    path = tmp_path / "probe.py"
+    path.write_text(source, encoding="utf-8")
+    uses = list(private_uses("wallfollow.sim.probe", path, set(modules())))
+    assert len(uses) == 1 and "_helper" in uses[0]
 
 
 @pytest.mark.parametrize(

@@ -20,7 +20,7 @@ import numpy as np
 
 from .errors import ConfigError
 
-__all__ = ["REAL_TYPES", "float_of", "real_number"]
+__all__ = ["REAL_TYPES", "float_of", "positive_number", "real_number"]
 
 #: What ``real_number`` accepts by default (bools are always rejected).
 REAL_TYPES: tuple[type, ...] = (int, float, np.integer, np.floating)
@@ -52,6 +52,22 @@ def real_number(
     out = float(value)
     if not (math.isfinite(out) or (allow_inf and not math.isnan(out))):
         raise ConfigError(_not_finite(out, allow_inf), source=source, field=field)
+    return out
+
+
+def positive_number(value: Any, field: str, *, source: str | None = None, types: tuple[type, ...] = REAL_TYPES) -> float:
+    """``value`` as a float: an instance of ``types`` but not a bool, finite and > 0 (a
+    time step, a period, a distance, a time limit).
+
+    Raises:
+        ConfigError: ``source``, ``field``; ``"expected a number, got ..."`` for another
+            type, ``"must be a finite number > 0, got ..."`` otherwise.
+    """
+    if isinstance(value, bool) or not isinstance(value, types):
+        raise ConfigError(f"expected a number, got {value!r}", source=source, field=field)
+    out = float(value)
+    if not (math.isfinite(out) and out > 0.0):
+        raise ConfigError(f"must be a finite number > 0, got {value!r}", source=source, field=field)
     return out
 
 

@@ -22,7 +22,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
+from ._checks import positive_number
 from .errors import ConfigError, WallfollowError
+from .side import SIDES
 
 __all__ = ["REPLAY_OUTPUT_FILES", "RUN_OUTPUT_FILES", "default_run_dir", "main", "parse_start"]
 
@@ -162,7 +164,7 @@ def _add_run_parser(sub: Any) -> None:
     p.add_argument("--start", default=None, metavar="X,Y,YAW",
                    help="start pose: x and y in metres, yaw in DEGREES counter-clockwise from +x "
                         "(default: the world's start pose; write --start=-1,2,90 when X is negative)")
-    p.add_argument("--side", default=None, choices=("right", "left"),
+    p.add_argument("--side", default=None, choices=SIDES,
                    help="which wall to follow (default: the params file's side, else the world's, else right)")
     p.add_argument("--controller", default="dvw", metavar="NAME",
                    help="controller name, see 'wallfollow controllers' (default: dvw)")
@@ -384,7 +386,7 @@ def _add_replay_parser(sub: Any) -> None:
     )
     p.add_argument("bag", metavar="BAG", help="a .bag file, a rosbag2 folder, a .db3 or a .mcap file")
     p.add_argument("--topic", default="/scan", help="the LaserScan topic (default: /scan)")
-    p.add_argument("--side", default=None, choices=("right", "left"),
+    p.add_argument("--side", default=None, choices=SIDES,
                    help="which wall to follow (default: the params file's side, else right)")
     p.add_argument("--params", default=None, metavar="PARAMS.yaml",
                    help="YAML mapping of DVWParams keys applied on top of the profile (default: none)")
@@ -415,8 +417,8 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     params = profile.dvw_params(side, {k: v for k, v in user.items() if k != "side"}, source=args.params)
     out = Path(args.out)
     _check_out_dir(out, args.force)
-    if args.control_period_s is not None and not (math.isfinite(args.control_period_s) and args.control_period_s > 0):
-        raise ConfigError(f"must be a finite number > 0, got {args.control_period_s}", field="--control-period-s")
+    if args.control_period_s is not None:
+        positive_number(args.control_period_s, "--control-period-s")
     result = replay_bag(args.bag, params, topic=args.topic, control_period_s=args.control_period_s,
                         zero_range=args.zero_range)
     out.mkdir(parents=True, exist_ok=True)

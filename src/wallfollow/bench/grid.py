@@ -13,6 +13,7 @@ import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
+from .._checks import positive_number
 from ..errors import ConfigError
 
 __all__ = ["EpisodeSpec", "build_grid", "seed_list"]
@@ -110,10 +111,7 @@ def build_grid(
             raise ConfigError(f"expected integers >= 0, got {seed!r}", field="seeds")
     if len(set(s)) != len(s):
         raise ConfigError("a seed is listed twice", field="seeds")
-    if isinstance(duration_s, bool) or not isinstance(duration_s, (int, float)):
-        raise ConfigError(f"must be a number, got {duration_s!r}", field="duration_s")
-    if not (math.isfinite(duration_s) and duration_s > 0):
-        raise ConfigError(f"must be a finite number > 0, got {duration_s!r}", field="duration_s")
+    duration_s = positive_number(duration_s, "duration_s", types=(int, float))
     if range_noise_sigma_m is not None:
         if isinstance(range_noise_sigma_m, bool) or not isinstance(range_noise_sigma_m, (int, float)):
             raise ConfigError(f"must be a number, got {range_noise_sigma_m!r}", field="range_noise_sigma_m")

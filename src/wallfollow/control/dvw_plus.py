@@ -20,8 +20,7 @@ import math
 
 import numpy as np
 
-from .._checks import real_number
-from ..errors import ConfigError
+from .._checks import positive_number
 from ..scan import LaserScan
 from . import dvw_core as core
 from .dvw_params import DVWParams, beam_tables
@@ -60,9 +59,7 @@ class DVWPlusController:
             raise TypeError(f"expected DVWParams, got {type(params).__name__}")
         if not isinstance(strategies, Strategies):
             raise TypeError(f"expected Strategies, got {type(strategies).__name__}")
-        dt_s = real_number(dt_s, "dt_s")
-        if not dt_s > 0.0:
-            raise ConfigError(f"must be > 0, got {dt_s}", field="dt_s")
+        dt_s = positive_number(dt_s, "dt_s")
         self._params = params
         self._strategies = strategies
         self._dt_s = dt_s

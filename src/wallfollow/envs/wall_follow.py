@@ -65,6 +65,7 @@ import numpy as np
 import numpy.typing as npt
 from gymnasium import spaces
 
+from .._checks import positive_number
 from ..errors import ConfigError
 from ..scan import LaserScan
 from ..side import side_sign
@@ -208,8 +209,7 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
 
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(f"expected None or 'rgb_array', got {render_mode!r}", field="render_mode")
-        if not (isinstance(d_wall_m, (int, float)) and math.isfinite(d_wall_m) and d_wall_m > 0):
-            raise ConfigError(f"must be a finite number > 0, got {d_wall_m!r}", field="d_wall_m")
+        d_wall_m = positive_number(d_wall_m, "d_wall_m")
         # The episode is described and checked by the one resolver; the policy is the
         # agent, so it names no controller.
         try:

@@ -45,6 +45,7 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
+from .._checks import positive_number
 from ..control import dvw_core
 from ..control.dvw import DVWParams, beam_tables
 from ..errors import ConfigError
@@ -54,7 +55,7 @@ from ..sim import geometry, lap, lidar, robot, stepper, trace
 from ..sim.lidar import LidarParams, beam_directions, scan_ranges
 from ..sim.pose import Pose
 from ..sim.robot import RobotParams, actuate
-from ..sim.simulation import check_positive, validate_start, world_arrays
+from ..sim.simulation import validate_start, world_arrays
 from ..sim.stepper import measure, move_step, num_steps
 from ..sim.trace import (
     END_COLLISION,
@@ -65,8 +66,17 @@ from ..sim.trace import (
     Trace,
     trace_from_columns,
 )
+from .spec import Episode
 
-__all__ = ["JITABLE", "SOURCE_FILES", "FastEpisode", "compiled_episode", "run_fast", "run_fast_many"]
+__all__ = [
+    "JITABLE",
+    "SOURCE_FILES",
+    "FastEpisode",
+    "compiled_episode",
+    "run_compiled",
+    "run_fast",
+    "run_fast_many",
+]
 
 #: The plain-Python functions the episode function compiles (``register_jitable``).
 JITABLE = (
@@ -368,11 +378,10 @@ def run_fast(
         raise ConfigError(
             f"{side!r} disagrees with the controller's side {dvw_params.side!r}", field="side"
         )
-    run_side = dvw_params.side
-    dt = check_positive(dt_s, "dt_s")
-    period = check_positive(lidar_params.scan_period_s if scan_period_s is None else scan_period_s, "scan_period_s")
-    d_wall = check_positive(dvw_params.d_wall_m if d_wall_m is None else d_wall_m, "d_wall_m")
-    duration = check_positive(duration_s, "duration_s")
+    dt = positive_number(dt_s, "dt_s")
+    period = positive_number(lidar_params.scan_period_s if scan_period_s is None else scan_period_s, "scan_period_s")
+    d_wall = positive_number(dvw_params.d_wall_m if d_wall_m is None else d_wall_m, "d_wall_m")
+    duration = positive_number(duration_s, "duration_s")
     n = num_steps(duration, dt)
     if n < 1:
         raise ConfigError(f"must be at least one control step ({dt} s), got {duration_s!r}", field="duration_s")
@@ -384,6 +393,45 @@ def run_fast(
         raise ConfigError(f"must be an integer >= 0 or a numpy Generator, got {seed!r}", field="seed")
     seg, circ = world_arrays(world)
     pose = validate_start(world, start, robot_params.body_radius_m, seg, circ)
+    return _run_checked(
+        seg, circ, pose, robot_params, lidar_params, dvw_params, dt, period, n, d_wall,
+        bool(stop_at_lap), bool(stop_on_collision), rng,
+    )  # fmt: skip
+
+
+def run_compiled(episode: Episode) -> Trace:
+    """Run an ``Episode`` (``runs.spec.resolve_episode``: every value already checked)
+    of the paper's ``dvw`` as one compiled function; the same ``Trace`` as the plain loop.
+
+    The runner (``runs.episode.run``) calls this; ``run_fast`` is the same episode from
+    separate arguments, checked there.
+    """
+    prof = episode.profile
+    seg, circ = world_arrays(episode.world)
+    return _run_checked(
+        seg, circ, episode.start, prof.robot, prof.lidar, episode.dvw_params, prof.dt_s, prof.scan_period_s,
+        num_steps(episode.duration_s, prof.dt_s), episode.d_wall_m, episode.stop_at_lap,
+        episode.stop_on_collision, episode.rng(),
+    )  # fmt: skip
+
+
+def _run_checked(
+    seg: Any,
+    circ: Any,
+    pose: Pose,
+    robot_params: RobotParams,
+    lidar_params: LidarParams,
+    dvw_params: DVWParams,
+    dt: float,
+    period: float,
+    n: int,
+    d_wall: float,
+    stop_at_lap: bool,
+    stop_on_collision: bool,
+    rng: np.random.Generator,
+) -> Trace:
+    """The compiled episode on checked values (the world as its arrays, a free start)."""
+    run_side = dvw_params.side
     # numba types read-only arrays separately: a World's arrays are read-only, the same
     # World unpickled in a worker is not, and either would compile a second signature.
     seg = np.array(seg, dtype=np.float64, order="C")
@@ -408,8 +456,8 @@ def run_fast(
         n,
         side_sign(run_side),
         d_wall,
-        bool(stop_at_lap),
-        bool(stop_on_collision),
+        stop_at_lap,
+        stop_on_collision,
         _lidar_vector(lidar_params),
         beam_cos,
         beam_sin,

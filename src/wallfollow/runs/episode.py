@@ -171,23 +171,9 @@ def run(
     commands: tuple[Any, ...] = ()
     params = episode.dvw_params
     if can_fast and engine != "loop":
-        from .compiled import run_fast
+        from .compiled import run_compiled
 
-        trace = run_fast(
-            episode.world,
-            prof.robot,
-            prof.lidar,
-            episode.dvw_params,
-            duration_s=episode.duration_s,
-            seed=episode.rng(),
-            dt_s=prof.dt_s,
-            scan_period_s=prof.scan_period_s,
-            start=episode.start,
-            side=episode.side,
-            d_wall_m=episode.d_wall_m,
-            stop_at_lap=episode.stop_at_lap,
-            stop_on_collision=episode.stop_on_collision,
-        )
+        trace = run_compiled(episode)
     else:
         from ..sim.lidar import Lidar
         from ..sim.simulation import Simulation

@@ -23,6 +23,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from .._checks import positive_number
 from ..errors import ConfigError
 
 if TYPE_CHECKING:
@@ -62,12 +63,8 @@ class Profile:
 
     def __post_init__(self) -> None:
         for key in ("v_max_mps", "dt_s"):
-            value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ConfigError(f"expected a number, got {value!r}", source=f"profile {self.name}", field=key)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ConfigError(f"must be finite and > 0, got {value!r}", source=f"profile {self.name}", field=key)
-            object.__setattr__(self, key, float(value))
+            value = positive_number(getattr(self, key), key, source=f"profile {self.name}", types=(int, float))
+            object.__setattr__(self, key, value)
         keys = [k for k, _ in self.dvw_overrides]
         for reserved in ("side", "v_max_mps", "axle_m"):
             if reserved in keys:

@@ -62,6 +62,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .._checks import positive_number
 from ..errors import ConfigError, ScanError
 from ..scan import LaserScan
 
@@ -453,8 +454,8 @@ def replay_scans(
         ConfigError: ``field="control_period_s"`` for a non-positive period;
             ``field="topic"`` when not one scan was usable (with the first reason).
     """
-    if control_period_s is not None and not (math.isfinite(control_period_s) and control_period_s > 0.0):
-        raise ConfigError(f"must be a finite number > 0, got {control_period_s!r}", field="control_period_s")
+    if control_period_s is not None:
+        control_period_s = positive_number(control_period_s, "control_period_s")
     controller.reset()
     stamps: list[float] = []
     v: list[float] = []

@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import real_number
+from .._checks import positive_number, real_number
 from ..errors import ConfigError
 from ..side import check_side
 from .profiles import Profile, get_profile
@@ -139,9 +139,7 @@ def _seed(seed: Any) -> int:
 
 
 def _duration(duration_s: Any, dt_s: float) -> float:
-    value = real_number(duration_s, "duration_s")
-    if not value > 0.0:
-        raise ConfigError(f"must be a finite number > 0, got {duration_s!r}", field="duration_s")
+    value = positive_number(duration_s, "duration_s")
     from ..sim.stepper import num_steps
 
     if num_steps(value, dt_s) < 1:

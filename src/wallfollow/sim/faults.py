@@ -46,6 +46,7 @@ import numpy.typing as npt
 from .._checks import real_number
 from ..errors import ConfigError
 from ..scan import LaserScan
+from ..side import check_side, side_sign
 from .robot import delay_steps
 
 __all__ = [
@@ -186,13 +187,12 @@ class BlindSector(Fault):
     def __post_init__(self) -> None:
         object.__setattr__(self, "width_rad", _number(self.width_rad, "width_rad", hi=_TWO_PI))
         object.__setattr__(self, "offset_rad", _number(self.offset_rad, "offset_rad", lo=-math.pi, hi=math.pi))
-        if self.side not in ("right", "left"):
-            raise ConfigError(f"must be 'right' or 'left', got {self.side!r}", field="side")
+        check_side(self.side)
 
     @property
     def centre_rad(self) -> float:
         """Sensor-frame angle of the sector's centre, radians."""
-        return -self.offset_rad if self.side == "right" else self.offset_rad
+        return side_sign(self.side) * self.offset_rad
 
     def mask(self, scan: LaserScan) -> npt.NDArray[np.bool_]:
         """``(n,)`` True for the beams inside the sector."""

@@ -57,6 +57,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from .._checks import positive_number
 from ..errors import ConfigError
 from ..scan import LaserScan
 from ..side import check_side, side_sign
@@ -88,7 +89,6 @@ __all__ = [
     "ControllerLike",
     "Simulation",
     "Trace",
-    "check_positive",
     "resolve_side",
     "trace_from_columns",
     "validate_start",
@@ -108,22 +108,6 @@ class ControllerLike(Protocol):
     def reset(self) -> None: ...
 
     def compute_command(self, scan: LaserScan) -> Any: ...
-
-
-def check_positive(value: Any, field: str) -> float:
-    """``value`` as a float when it is a finite number > 0 (not a bool).
-
-    Raises:
-        ConfigError: ``field``; ``"expected a number"`` or ``"must be a finite number
-            > 0"``.
-    """
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise ConfigError(f"expected a number, got {value!r}", field=field) from None
-    if isinstance(value, bool) or not (math.isfinite(out) and out > 0.0):
-        raise ConfigError(f"must be a finite number > 0, got {value!r}", field=field)
-    return out
 
 
 def _declared_modes(controller: Any) -> list[str]:
@@ -196,9 +180,9 @@ class Simulation:
         self.robot = robot
         self.lidar = lidar
         self.controller = controller
-        self.dt_s = check_positive(dt_s, "dt_s")
-        self.scan_period_s = check_positive(scan_period_s, "scan_period_s")
-        self.d_wall_m = check_positive(d_wall_m, "d_wall_m")
+        self.dt_s = positive_number(dt_s, "dt_s")
+        self.scan_period_s = positive_number(scan_period_s, "scan_period_s")
+        self.d_wall_m = positive_number(d_wall_m, "d_wall_m")
         self.rng = rng
         self.stop_at_lap = bool(stop_at_lap)
         self.stop_on_collision = bool(stop_on_collision)
@@ -230,7 +214,7 @@ class Simulation:
                 least one control step.
             ValueError: when the controller returns a non-finite command.
         """
-        duration = check_positive(duration_s, "duration_s")
+        duration = positive_number(duration_s, "duration_s")
         n = num_steps(duration, self.dt_s)
         if n < 1:
             raise ConfigError(
