@@ -313,8 +313,6 @@ class Simulation:
         )
 
 
-
-
 def _record(
     cols: dict[str, NDArray[np.float64]],
     k: int,
