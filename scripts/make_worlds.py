@@ -68,7 +68,7 @@ def curved_yaml() -> str:
         'description: "Curved walls: a sine-wave wall and a 5 m semicircle in 0.25-0.33 m segments; 75.9 m loop"\n'
         "walls:\n"
         f"  - [{body}]\n"
-        "start: [18.0, 9.2, 3.141592653589793]   # 0.8 m under the straight top wall, heading -x\n"
+        "start: {x_m: 18.0, y_m: 9.2, yaw_rad: 3.141592653589793}   # 0.8 m under the straight top wall, heading -x\n"
         "side: right\n"
     )
 
@@ -121,7 +121,7 @@ def map_example_yaml() -> str:
         "mode: trinary\n"
         "name: map_example\n"
         'description: "ROS map_server example (0.05 m cells): 12 m x 8 m room with a box and a pillar"\n'
-        "start: [2.0, 0.8, 0.0]\n"
+        "start: {x_m: 2.0, y_m: 0.8, yaw_rad: 0.0}\n"
         "side: right\n"
     )
 

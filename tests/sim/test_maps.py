@@ -338,7 +338,9 @@ def test_start_checks_on_maps() -> None:
 def test_start_and_side_keys_in_map_yaml(tmp_path: Path) -> None:
     shutil.copy(DATA / "tiny_map.pgm", tmp_path)
     text = (DATA / "tiny_map.yaml").read_text()
-    (tmp_path / "m.yaml").write_text(text + "start: [2.75, 2.75, 0.0]\nside: right\nname: tiny\n")
+    (tmp_path / "m.yaml").write_text(
+        text + "start: {x_m: 2.75, y_m: 2.75, yaw_deg: 0}\nside: right\nname: tiny\n"
+    )
     w = load_world(tmp_path / "m.yaml")
     assert w.start == Pose(2.75, 2.75, 0.0) and w.side == "right" and w.name == "tiny"
     assert load_world(tmp_path / "m.yaml", start=(3.25, 2.25, 1.0)).start == Pose(3.25, 2.25, 1.0)
@@ -369,7 +371,12 @@ MAP_OK = {
         ({"mode": "ternary"}, "mode", ["trinary, scale, raw"]),
         ({"image": ""}, "image", ["image file name"]),
         ({"image": "missing.pgm"}, "image", ["not found", "missing.pgm"]),
-        ({"start": [1, 2]}, "start", ["[x_m, y_m, yaw_rad]"]),
+        ({"start": [1, 2]}, "start", ["{x_m, y_m, yaw_rad}"]),
+        (
+            {"start": [2.75, 2.75, 0.0]},
+            "start",
+            ["yaw's unit", "start: {x_m: 2.75, y_m: 2.75, yaw_rad: 0.0}"],
+        ),
         ({"side": "up"}, "side", ["must be 'right' or 'left'"]),
     ],
 )

@@ -17,7 +17,7 @@ from wallfollow.errors import ConfigError
 from wallfollow.sim.geometry import point_segment_distance
 from wallfollow.sim.pose import Pose
 from wallfollow.sim.world import START_CLEARANCE_M, World
-from wallfollow.sim.world_loader import list_worlds, load_world, world_from_dict
+from wallfollow.sim.world_loader import list_worlds, load_world, split_world_start, world_from_dict
 from wallfollow.sim.yaml_fields import read_yaml
 
 REPO = Path(__file__).resolve().parents[2]
@@ -29,7 +29,7 @@ walls:                       # polylines, metres; repeat the first point to clos
   - [[8, 5], [12, 5], [12, 9], [8, 9], [8, 5]]
 circles:                     # optional round obstacles
   - {center: [5.0, 2.0], radius: 0.25}
-start: [1.0, 0.8, 0.0]       # x_m, y_m, yaw_rad; optional
+start: {x_m: 1.0, y_m: 0.8, yaw_deg: 0}   # optional; or yaw_rad
 side: right                  # optional: which wall to follow by default
 """
 
@@ -71,6 +71,20 @@ def test_start_mapping_forms(tmp_path: Path) -> None:
     assert w.start == pytest.approx(Pose(2.0, 1.0, math.pi / 2))
     w = load_world(write(tmp_path, base + "start: {x_m: 2, y_m: 1, yaw_rad: 0.5}\n"))
     assert w.start == Pose(2.0, 1.0, 0.5)
+
+
+@pytest.mark.parametrize(
+    ("text", "split"),
+    [
+        ("map.yaml@2,0.8,90deg", ("map.yaml", "2,0.8,90deg")),
+        ("maps/a@b/map.yaml@-1,-2,0.5rad", ("maps/a@b/map.yaml", "-1,-2,0.5rad")),
+        ("maps/a@b/map.yaml", ("maps/a@b/map.yaml", None)),  # an @ in a folder name
+        ("scene1", ("scene1", None)),
+        ("room@home.yaml", ("room@home.yaml", None)),  # no comma: part of the name
+    ],
+)
+def test_split_world_start(text: str, split: tuple[str, str | None]) -> None:
+    assert split_world_start(text) == split
 
 
 def test_description_key(tmp_path: Path) -> None:
@@ -145,8 +159,23 @@ ERROR_CASES = [
     ("walls: [[[0, 0], [1, 0]]]\ncircles:\n  - [1, 1, 1]\n", "circles[0]", ["center"]),
     ("walls: [[[0, 0], [1, 0]]]\ncircles: 1\n", "circles", ["list"]),
     ("walls: [[[0, 0], [1, 0]]]\nside: middle\n", "side", ["must be 'right' or 'left'", "middle"]),
-    ("walls: [[[0, 0], [1, 0]]]\nstart: [1, 2]\n", "start", ["[x_m, y_m, yaw_rad]"]),
-    ("walls: [[[0, 0], [1, 0]]]\nstart: [1, 2, .nan]\n", "start[2]", ["finite"]),
+    ("walls: [[[0, 0], [1, 0]]]\nstart: [1, 2]\n", "start", ["{x_m, y_m, yaw_rad}", "yaw_deg"]),
+    # a bare list does not say the yaw's unit: refused with the mapping filled in
+    (
+        "walls: [[[0, 0], [1, 0]]]\nstart: [2.0, 0.8, 0.5]\n",
+        "start",
+        ["does not say the yaw's unit", "start: {x_m: 2.0, y_m: 0.8, yaw_rad: 0.5}"],
+    ),
+    (
+        "walls: [[[0, 0], [1, 0]]]\nstart: {x_m: 1, y_m: 2, yaw_rad: .nan}\n",
+        "start.yaw_rad",
+        ["finite"],
+    ),
+    (
+        "walls: [[[0, 0], [1, 0]]]\nstart: {x_m: 1, y_m: 2, yaw_deg: '90'}\n",
+        "start.yaw_deg",
+        ["number"],
+    ),
     (
         "walls: [[[0, 0], [1, 0]]]\nstart: {x_m: 1, y_m: 2}\n",
         "start.yaw_rad",
@@ -168,22 +197,22 @@ ERROR_CASES = [
     ("name: x\n", "walls", ["missing key 'walls'"]),
     # start poses inside obstacles
     (
-        "walls: [[[0, 0], [10, 0]]]\ncircles:\n  - {center: [5, 5], radius: 1}\nstart: [5.5, 5, 0]\n",
+        "walls: [[[0, 0], [10, 0]]]\ncircles:\n  - {center: [5, 5], radius: 1}\nstart: {x_m: 5.5, y_m: 5, yaw_rad: 0}\n",
         "start",
         ["inside circles[0]"],
     ),
     (
-        "walls: [[[0, 0], [10, 0]]]\nstart: [5, 0.04, 0]\n",
+        "walls: [[[0, 0], [10, 0]]]\nstart: {x_m: 5, y_m: 0.04, yaw_rad: 0}\n",
         "start",
         ["0.040 m from a wall", "walls[0]", "0.05"],
     ),
     (
-        "walls: [[[0, 0], [10, 0]]]\ncircles:\n  - {center: [5, 5], radius: 1}\nstart: [5, 6.03, 0]\n",
+        "walls: [[[0, 0], [10, 0]]]\ncircles:\n  - {center: [5, 5], radius: 1}\nstart: {x_m: 5, y_m: 6.03, yaw_rad: 0}\n",
         "start",
         ["circles[0]", "0.030 m"],
     ),
     (
-        ISSUE_EXAMPLE.replace("[1.0, 0.8, 0.0]", "[10.0, 7.0, 0.0]"),
+        ISSUE_EXAMPLE.replace("x_m: 1.0, y_m: 0.8", "x_m: 10.0, y_m: 7.0"),
         "start",
         ["inside the box walls[1]", "walls[0]"],
     ),
@@ -208,7 +237,10 @@ def test_bad_world_files_name_file_and_field(
 def test_start_outside_every_closed_wall_is_open_space(tmp_path: Path) -> None:
     # a free-standing box with no room around it: outside it is open space
     w = load_world(
-        write(tmp_path, "walls:\n  - [[0, 0], [2, 0], [2, 2], [0, 2], [0, 0]]\nstart: [3, 1, 0]\n")
+        write(
+            tmp_path,
+            "walls:\n  - [[0, 0], [2, 0], [2, 2], [0, 2], [0, 0]]\nstart: {x_m: 3, y_m: 1, yaw_rad: 0}\n",
+        )
     )
     assert w.start == Pose(3.0, 1.0, 0.0)
     # inside a single closed polyline is inside a room, also allowed

@@ -45,7 +45,7 @@ from ..side import check_side
 from .geometry import point_segment_distance
 from .pose import Pose, as_pose
 from .world import START_CLEARANCE_M, World
-from .yaml_fields import parse_number, parse_start, parse_text, read_yaml
+from .yaml_fields import parse_number, parse_text, read_yaml, start_from_mapping
 
 __all__ = [
     "MAP_MODES",
@@ -467,8 +467,10 @@ def load_map_yaml(
         if data.get("description") is not None
         else ""
     )
-    if start is None and data.get("start") is not None:
-        start = parse_start(data["start"], src)
+    # The file's own start is checked even when the caller's replaces it.
+    file_start = start_from_mapping(data["start"], src) if data.get("start") is not None else None
+    if start is None:
+        start = file_start
     if side is None and data.get("side") is not None:
         side = check_side(data["side"], source=src)
     if start is not None:

@@ -24,9 +24,15 @@ from .geometry import polyline_to_segments
 from .maps import load_map_yaml
 from .pose import Pose, as_pose
 from .world import World
-from .yaml_fields import check_keys, parse_number, parse_start, parse_text, read_yaml
+from .yaml_fields import check_keys, parse_number, parse_text, read_yaml, start_from_mapping
 
-__all__ = ["builtin_world_path", "list_worlds", "load_world", "world_from_dict"]
+__all__ = [
+    "builtin_world_path",
+    "list_worlds",
+    "load_world",
+    "split_world_start",
+    "world_from_dict",
+]
 
 _WORLD_KEYS = ("name", "description", "walls", "circles", "start", "side")
 _CIRCLE_KEYS = ("center", "radius")
@@ -136,7 +142,7 @@ def world_from_dict(data: Any, source: str | None = None, *, default_name: str =
         if data.get("description") is not None
         else ""
     )
-    start = parse_start(data["start"], source) if data.get("start") is not None else None
+    start = start_from_mapping(data["start"], source) if data.get("start") is not None else None
     side = check_side(data["side"], source=source) if data.get("side") is not None else None
     return World(
         segments=segments,
@@ -250,6 +256,20 @@ def load_world(
     if start_pose is None and side is None:
         return world
     return _with_overrides(world, start_pose, side)
+
+
+def split_world_start(text: str) -> tuple[str, str | None]:
+    """``"WORLD@X,Y,YAW"`` -> ``("WORLD", "X,Y,YAW")``; ``"WORLD"`` -> ``("WORLD", None)``.
+
+    This is how a command line gives a world, e.g. a map without a start pose, the start
+    to use (``wallfollow.sim.pose.start_from_text`` reads it). The start is the text after
+    the last ``@`` when that text holds a comma and no path separator, so a folder whose
+    name has an ``@`` stays part of the path.
+    """
+    world, at, tail = text.rpartition("@")
+    if not at or "," not in tail or "/" in tail or os.sep in tail:
+        return text, None
+    return world, tail
 
 
 def _with_overrides(world: World, start: Pose | None, side: str | None) -> World:

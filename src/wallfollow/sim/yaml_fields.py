@@ -1,9 +1,9 @@
 """Reading YAML files and checking the fields that world files and map files share.
 
 ``read_yaml`` parses with ``yaml.safe_load`` semantics and refuses duplicate keys; the
-``parse_*`` helpers and ``check_keys`` turn one field of the parsed mapping into a plain
-checked value, or raise a ``wallfollow.errors.ConfigError`` naming the file and the
-dotted field. Both ``wallfollow.sim.world_loader`` and ``wallfollow.sim.maps`` build on
+``parse_*`` helpers, ``start_from_mapping`` and ``check_keys`` turn one field of the
+parsed mapping into a plain checked value, or raise a ``wallfollow.errors.ConfigError``
+naming the file and the dotted field. Both ``wallfollow.sim.world_loader`` and ``wallfollow.sim.maps`` build on
 this module, so neither needs the other.
 """
 
@@ -19,7 +19,7 @@ from .._checks import real_number
 from ..errors import ConfigError
 from .pose import Pose
 
-__all__ = ["check_keys", "parse_number", "parse_start", "parse_text", "read_yaml"]
+__all__ = ["check_keys", "parse_number", "parse_text", "read_yaml", "start_from_mapping"]
 
 _START_KEYS = ("x_m", "y_m", "yaw_rad", "yaw_deg")
 
@@ -43,33 +43,41 @@ def check_keys(
         )
 
 
-def parse_start(value: Any, source: str | None, field_: str = "start") -> Pose:
-    """A start pose from ``[x_m, y_m, yaw_rad]`` or ``{x_m, y_m, yaw_rad | yaw_deg}``."""
-    if isinstance(value, Mapping):
-        check_keys(value, _START_KEYS, source, field_)
-        for key in ("x_m", "y_m"):
-            if key not in value:
-                raise ConfigError(f"missing key {key!r}", source=source, field=f"{field_}.{key}")
-        has_rad, has_deg = "yaw_rad" in value, "yaw_deg" in value
-        if has_rad == has_deg:
-            raise ConfigError(
-                "give exactly one of yaw_rad or yaw_deg", source=source, field=f"{field_}.yaw_rad"
-            )
-        x = parse_number(value["x_m"], source, f"{field_}.x_m")
-        y = parse_number(value["y_m"], source, f"{field_}.y_m")
-        if has_rad:
-            yaw = parse_number(value["yaw_rad"], source, f"{field_}.yaw_rad")
-        else:
-            yaw = math.radians(parse_number(value["yaw_deg"], source, f"{field_}.yaw_deg"))
-        return Pose(x, y, yaw)
-    if not isinstance(value, (list, tuple)) or len(value) != 3:
+def start_from_mapping(value: Any, source: str | None, field_: str = "start") -> Pose:
+    """A start pose from ``{x_m, y_m, yaw_rad}`` or ``{x_m, y_m, yaw_deg}``.
+
+    The yaw's unit is in its key, so a bare ``[x, y, yaw]`` list is refused with the
+    mapping that says the same (list starts hold radians), filled in with its numbers.
+    """
+    if not isinstance(value, Mapping):
+        raise ConfigError(_start_form_message(value, field_), source=source, field=field_)
+    check_keys(value, _START_KEYS, source, field_)
+    for key in ("x_m", "y_m"):
+        if key not in value:
+            raise ConfigError(f"missing key {key!r}", source=source, field=f"{field_}.{key}")
+    has_rad, has_deg = "yaw_rad" in value, "yaw_deg" in value
+    if has_rad == has_deg:
         raise ConfigError(
-            f"expected [x_m, y_m, yaw_rad] or {{x_m, y_m, yaw_deg}}, got {value!r}",
-            source=source,
-            field=field_,
+            "give exactly one of yaw_rad or yaw_deg", source=source, field=f"{field_}.yaw_rad"
         )
-    x, y, yaw = (parse_number(v, source, f"{field_}[{i}]") for i, v in enumerate(value))
+    x = parse_number(value["x_m"], source, f"{field_}.x_m")
+    y = parse_number(value["y_m"], source, f"{field_}.y_m")
+    if has_rad:
+        yaw = parse_number(value["yaw_rad"], source, f"{field_}.yaw_rad")
+    else:
+        yaw = math.radians(parse_number(value["yaw_deg"], source, f"{field_}.yaw_deg"))
     return Pose(x, y, yaw)
+
+
+def _start_form_message(value: Any, field_: str) -> str:
+    """Why ``value`` is not a start mapping, and the mapping to write instead."""
+    if isinstance(value, (list, tuple)) and len(value) == 3:
+        x, y, yaw = value
+        return (
+            f"a list {list(value)!r} does not say the yaw's unit; write "
+            f"{field_}: {{x_m: {x}, y_m: {y}, yaw_rad: {yaw}}} (or yaw_deg for degrees)"
+        )
+    return f"expected {{x_m, y_m, yaw_rad}} or {{x_m, y_m, yaw_deg}}, got {value!r}"
 
 
 def parse_text(value: Any, source: str | None, field_: str, *, empty_ok: bool) -> str:

@@ -5,5 +5,5 @@ name: corridor
 description: "30 m x 3 m corridor closed at both ends; 66 m loop, 4 inner corners"
 walls:
   - [[0, 0], [30, 0], [30, 3], [0, 3], [0, 0]]
-start: [2.0, 0.8, 0.0]
+start: {x_m: 2.0, y_m: 0.8, yaw_rad: 0.0}
 side: right

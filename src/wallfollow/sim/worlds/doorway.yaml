@@ -9,5 +9,5 @@ description: "Two rooms joined by a 1.6 m door in the followed wall; 80.8 m loop
 walls:
   - [[0, 0], [16, 0], [16, 4.9], [8.8, 4.9], [8.8, 5.1], [16, 5.1], [16, 10], [0, 10],
      [0, 5.1], [7.2, 5.1], [7.2, 4.9], [0, 4.9], [0, 0]]
-start: [14.0, 4.1, 3.141592653589793]   # 0.8 m below the dividing wall, heading -x to the door
+start: {x_m: 14.0, y_m: 4.1, yaw_rad: 3.141592653589793}   # 0.8 m below the dividing wall, heading -x to the door
 side: right

@@ -10,5 +10,5 @@ free_thresh: 0.196
 mode: trinary
 name: map_example
 description: "ROS map_server example (0.05 m cells): 12 m x 8 m room with a box and a pillar"
-start: [2.0, 0.8, 0.0]
+start: {x_m: 2.0, y_m: 0.8, yaw_rad: 0.0}
 side: right

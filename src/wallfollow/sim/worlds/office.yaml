@@ -16,5 +16,5 @@ walls:
      [6.4, 7.9], [6.4, 8.1], [11.9, 8.1], [11.9, 14], [0, 14],           # door 4, room 4
      [0, 8.1], [5.0, 8.1], [5.0, 7.9],
      [0, 7.9], [0, 5.1], [3.0, 5.1], [3.0, 4.9], [0, 4.9], [0, 0]]       # corridor end, back to room 1
-start: [6.0, 5.9, 0.0]   # in the corridor, 0.8 m above its bottom wall, heading +x
+start: {x_m: 6.0, y_m: 5.9, yaw_rad: 0.0}   # in the corridor, 0.8 m above its bottom wall, heading +x
 side: right

@@ -6,5 +6,5 @@ description: "A 6 m x 4 m box to circle in an 18 m x 14 m room; 20 m loop, 4 out
 walls:
   - [[0, 0], [18, 0], [18, 14], [0, 14], [0, 0]]
   - [[6, 5], [12, 5], [12, 9], [6, 9], [6, 5]]
-start: [9.0, 4.2, 3.141592653589793]   # 0.8 m below the box, heading -x
+start: {x_m: 9.0, y_m: 4.2, yaw_rad: 3.141592653589793}   # 0.8 m below the box, heading -x
 side: right

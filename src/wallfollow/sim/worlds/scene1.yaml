@@ -7,5 +7,5 @@ description: "Paper scene 1 (reconstructed): 20 m x 12 m room with a 6 m x 5 m n
 walls:
   # Counter-clockwise, so a robot keeping this wall on its right drives the whole loop.
   - [[0, 0], [20, 0], [20, 12], [13, 12], [13, 7], [7, 7], [7, 12], [0, 12], [0, 0]]
-start: [3.0, 0.8, 0.0]   # on the 20 m bottom wall, 0.8 m from it, heading +x
+start: {x_m: 3.0, y_m: 0.8, yaw_rad: 0.0}   # on the 20 m bottom wall, 0.8 m from it, heading +x
 side: right

@@ -19,5 +19,5 @@ circles:
   - {center: [19.55, 5.0], radius: 0.3}   # pillar 0.15 m off the right wall
   - {center: [10.0, 6.65], radius: 0.3}   # pillar 0.05 m under the notch
   - {center: [0.45, 6.0], radius: 0.3}    # pillar 0.15 m off the left wall
-start: [3.0, 0.8, 0.0]
+start: {x_m: 3.0, y_m: 0.8, yaw_rad: 0.0}
 side: right

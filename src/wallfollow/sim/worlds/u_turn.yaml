@@ -8,5 +8,5 @@ name: u_turn
 description: "Hairpin: two 4 m corridors around the end of a 10 m x 0.2 m divider; 64.4 m loop, 6 inner + 2 outer corners"
 walls:
   - [[0, 0], [14, 0], [14, 8.2], [0, 8.2], [0, 4.2], [10, 4.2], [10, 4.0], [0, 4.0], [0, 0]]
-start: [2.0, 5.0, 0.0]   # 0.8 m above the divider, heading toward its free end
+start: {x_m: 2.0, y_m: 5.0, yaw_rad: 0.0}   # 0.8 m above the divider, heading toward its free end
 side: right
