@@ -41,3 +41,22 @@ def saved_figures(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
 
     monkeypatch.setattr(Figure, "savefig", record)
     return saved
+
+
+@pytest.fixture
+def room_map(tmp_path: Path) -> Path:
+    """A map_server map with no start pose of its own: the built-in ``map_example``'s
+    image and map keys (a 12 m x 8 m room, free at (2, 0.8)) in ``tmp_path/room.yaml``."""
+    import shutil
+
+    worlds = Path(__file__).resolve().parents[1] / "src" / "wallfollow" / "sim" / "worlds"
+    shutil.copy(worlds / "map_example.pgm", tmp_path)
+    extras = ("#", "name:", "description:", "start:", "side:")
+    keys = [
+        line
+        for line in (worlds / "map_example.yaml").read_text(encoding="utf-8").splitlines()
+        if not line.startswith(extras)
+    ]
+    path = tmp_path / "room.yaml"
+    path.write_text("\n".join(keys) + "\n", encoding="utf-8")
+    return path

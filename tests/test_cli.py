@@ -7,8 +7,9 @@ import math
 
 import pytest
 
-from wallfollow.cli import RUN_OUTPUT_FILES, default_run_dir, main, parse_start
+from wallfollow.cli import RUN_OUTPUT_FILES, default_run_dir, main
 from wallfollow.errors import ConfigError
+from wallfollow.sim.pose import start_from_text
 
 
 def _one_line_error(capsys) -> str:
@@ -98,7 +99,7 @@ def test_params_file_and_start_and_side(tmp_path):
     params = tmp_path / "p.yaml"
     params.write_text("v_max_mps: 0.5\nkp_d: 0.25\n")
     out = tmp_path / "r"
-    rc = main(["run", "--world", "corridor", "--params", str(params), "--start", "5,2.2,180", "--side", "right",
+    rc = main(["run", "--world", "corridor", "--params", str(params), "--start", "5,2.2,180deg", "--side", "right",
                "--duration-s", "2", "--out", str(out), "--no-plots", "--no-progress"])
     assert rc == 0
     m = json.loads((out / "metrics.json").read_text())
@@ -113,9 +114,10 @@ def test_params_file_and_start_and_side(tmp_path):
     [
         (["--world", "no/such/world.yaml"], "no/such/world.yaml"),
         (["--world", "nowhere"], "nowhere"),
-        (["--start", "0.05,0.8,0"], "start"),  # in the corridor's wall
-        (["--start", "2,x,0"], "--start"),
+        (["--start", "0.05,0.8,0deg"], "start"),  # in the corridor's wall
+        (["--start", "2,x,0deg"], "--start"),
         (["--start", "2,0.8"], "--start"),
+        (["--start", "2,0.8,0"], "--start"),  # a yaw without its unit
         (["--controller", "pid"], "pid"),
         (["--profile", "paper-lab"], "paper-lab"),
         (["--seed", "-1"], "--seed"),
@@ -136,7 +138,7 @@ def test_bad_input_is_one_line_and_exit_2(argv, needle, tmp_path, capsys, monkey
 
 def test_yaml_with_an_unknown_key(tmp_path, capsys):
     world = tmp_path / "w.yaml"
-    world.write_text("walls:\n  - [[0, 0], [10, 0], [10, 3], [0, 3], [0, 0]]\nstart: [2, 0.8, 0]\ncolour: red\n")
+    world.write_text("walls:\n  - [[0, 0], [10, 0], [10, 3], [0, 3], [0, 0]]\nstart: {x_m: 2, y_m: 0.8, yaw_deg: 0}\ncolour: red\n")
     assert main(["run", "--world", str(world), "--out", str(tmp_path / "o")]) == 2
     line = _one_line_error(capsys)
     assert str(world) in line and "colour" in line
@@ -162,6 +164,129 @@ def test_existing_record_file_needs_force(tmp_path, capsys):
     assert bag.read_text() == "mine"
 
 
+# ---------------------------------------------------------------------------- start poses
+_SHORT = ["--duration-s", "0.5", "--no-plots", "--no-progress"]
+
+
+def _start_of_run(out) -> list[float]:
+    return json.loads((out / "metrics.json").read_text())["start"]
+
+
+@pytest.mark.parametrize(("text", "yaw_rad"), [("5,2.2,180deg", math.pi), ("5,2.2,1.5rad", 1.5),
+                                                ("5, 2.2, -45 deg", -math.pi / 4)])
+def test_start_yaw_in_degrees_or_radians(text, yaw_rad, tmp_path):
+    out = tmp_path / "r"
+    assert main(["run", "--world", "corridor", "--start", text, *_SHORT, "--out", str(out)]) == 0
+    assert _start_of_run(out) == pytest.approx([5.0, 2.2, yaw_rad])
+
+
+def test_a_yaw_without_its_unit_is_refused_with_both_spellings(tmp_path, capsys):
+    # a map's start pose copied as it is: radians, and nothing says so
+    assert main(["run", "--world", "corridor", "--start=-7.15,-4.025,1.5708", *_SHORT, "--out", str(tmp_path / "r")]) == 2
+    line = _one_line_error(capsys)
+    assert "--start" in line and "unit" in line
+    assert "-7.15,-4.025,1.5708deg" in line and "-7.15,-4.025,1.5708rad" in line
+    assert not (tmp_path / "r").exists()
+    assert main(["show-world", "scene2", "--start", "3,1,90", "--out", str(tmp_path / "w.png")]) == 2
+    assert "3,1,90deg" in _one_line_error(capsys)
+
+
+def test_negative_numbers_need_no_equals_sign(tmp_path, capsys):
+    world = tmp_path / "south_west.yaml"
+    world.write_text("walls:\n  - [[-10, -6], [0, -6], [0, 0], [-10, 0], [-10, -6]]\n")
+    out = tmp_path / "r"
+    assert main(["run", "--world", str(world), "--start", "-7.15,-4.025,90deg", *_SHORT, "--out", str(out)]) == 0
+    assert _start_of_run(out) == pytest.approx([-7.15, -4.025, math.pi / 2])
+    assert main(["run", "--world", str(world), "--start", "-.5,-4,-90deg", *_SHORT, "--out", str(tmp_path / "s")]) == 0
+    assert _start_of_run(tmp_path / "s") == pytest.approx([-0.5, -4.0, -math.pi / 2])
+    assert main(["show-world", str(world), "--start", "-7.15,-4.025,90deg", "--out", str(tmp_path / "w.png")]) == 0
+    # argparse is otherwise unchanged: an option after --start is not its value
+    assert main(["run", "--start", "--side", "right"]) == 2
+    assert "--start" in _one_line_error(capsys)
+
+
+def test_a_list_start_in_a_world_file_is_refused_with_the_mapping(tmp_path, room_map, capsys):
+    world = tmp_path / "w.yaml"
+    world.write_text("walls:\n  - [[0, 0], [10, 0], [10, 3], [0, 3], [0, 0]]\nstart: [2.0, 0.8, 0.0]\n")
+    old_map = tmp_path / "old_map.yaml"
+    old_map.write_text(room_map.read_text() + "start: [2.0, 0.8, 0.0]\n")
+    for path in (world, old_map):
+        # the file is refused even when --start would replace its start
+        for extra in ([], ["--start", "2,0.8,0deg"]):
+            assert main(["run", "--world", str(path), *extra, *_SHORT, "--out", str(tmp_path / "r")]) == 2
+            line = _one_line_error(capsys)
+            assert f"{path}: start:" in line and "start: {x_m: 2.0, y_m: 0.8, yaw_rad: 0.0}" in line
+
+
+# ---------------------------------------------------------------------------- map worlds
+def test_a_map_world_with_a_start_in_run_and_show_world(room_map, tmp_path, capsys):
+    by_option, by_world = tmp_path / "a", tmp_path / "b"
+    assert main(["run", "--world", str(room_map), "--start", "2,0.8,90deg", *_SHORT, "--out", str(by_option)]) == 0
+    assert main(["run", "--world", f"{room_map}@2,0.8,90deg", *_SHORT, "--out", str(by_world)]) == 0
+    assert _start_of_run(by_option) == _start_of_run(by_world) == pytest.approx([2.0, 0.8, math.pi / 2])
+    assert main(["run", "--world", str(room_map), *_SHORT, "--out", str(tmp_path / "c")]) == 2
+    line = _one_line_error(capsys)
+    assert "--start" in line and "no start pose" in line
+    assert main(["run", "--world", f"{room_map}@2,0.8,0deg", "--start", "2,0.8,0deg", *_SHORT,
+                 "--out", str(tmp_path / "c")]) == 2  # fmt: skip
+    assert "once" in _one_line_error(capsys)
+    assert main(["run", "--world", f"{room_map}@2,0.8,0", *_SHORT, "--out", str(tmp_path / "c")]) == 2
+    assert "--world" in (line := _one_line_error(capsys)) and "2,0.8,0deg" in line
+    assert not (tmp_path / "c").exists()
+    assert main(["show-world", f"{room_map}@2,0.8,90deg", "--out", str(tmp_path / "room.png")]) == 0
+
+
+def _csv_rows(path) -> list[dict[str, str]]:
+    import csv
+
+    with open(path, encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+def test_a_map_world_with_a_start_in_bench(room_map, tmp_path, capsys):
+    world = f"{room_map}@2,0.8,0deg"
+    args = ["bench", "--controllers", "dvw", "--seeds", "1", "--duration-s", "1", "--jobs", "1", "--no-progress"]
+    out = tmp_path / "bench"
+    assert main([*args, "--worlds", world, "scene1", "--out", str(out)]) == 0
+    rows = _csv_rows(out / "results.csv")
+    assert [(r["world"], r["status"]) for r in rows] == [(world, "ok"), ("scene1", "ok")]
+    assert f"## {world}" in (out / "summary.md").read_text()
+    assert world in json.loads((out / "run.json").read_text())["command"]
+    capsys.readouterr()
+    for bad, needle in ((str(room_map), f"{room_map}@2,0.8,90deg"), (f"{room_map}@2,0.8,0", "2,0.8,0deg")):
+        assert main([*args, "--worlds", bad, "--out", str(tmp_path / "x")]) == 2
+        line = _one_line_error(capsys)
+        assert "--worlds" in line and needle in line
+    assert main([*args, "--worlds", f"{room_map}@-0.1,2,0deg", "--out", str(tmp_path / "x")]) == 2
+    assert "occupied cell" in _one_line_error(capsys)  # in the wall: refused before any episode
+    assert not (tmp_path / "x").exists()
+
+
+def test_a_map_world_with_a_start_in_stress(room_map, tmp_path, capsys):
+    world = f"{room_map}@2,0.8,0deg"
+    args = ["stress", "--controller", "dvw", "--fault", "noise", "--levels", "0", "--seeds", "1", "--duration-s", "1",
+            "--jobs", "1", "--no-progress"]  # fmt: skip
+    out = tmp_path / "stress"
+    assert main([*args, "--world", world, "--out", str(out)]) == 0
+    assert [(r["world"], r["status"]) for r in _csv_rows(out / "episodes.csv")] == [(world, "ok")]
+    capsys.readouterr()
+    assert main([*args, "--world", str(room_map), "--out", str(tmp_path / "x")]) == 2
+    line = _one_line_error(capsys)
+    assert "--world:" in line and "WORLD@X,Y,YAWdeg" in line
+
+
+def test_a_map_world_with_a_start_in_tune(room_map, tmp_path, capsys):
+    pytest.importorskip("optuna")
+    world = f"{room_map}@2,0.8,0deg"
+    args = ["tune", "--trials", "1", "--duration-s", "1", "--jobs", "1"]
+    out = tmp_path / "tune"
+    assert main([*args, "--worlds", world, "--out", str(out)]) == 0
+    assert world in (out / "best_params.yaml").read_text()
+    capsys.readouterr()
+    assert main([*args, "--worlds", str(room_map), "--out", str(tmp_path / "x")]) == 2
+    assert "WORLD@X,Y,YAWdeg" in _one_line_error(capsys)
+
+
 # ---------------------------------------------------------------------------- other commands
 def test_worlds_and_controllers_list_one_line_each(capsys):
     assert main(["worlds"]) == 0
@@ -180,7 +305,7 @@ def test_show_world(tmp_path, capsys):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert main(["show-world", "scene2", "--out", str(out)]) == 2
     assert "--force" in _one_line_error(capsys)
-    assert main(["show-world", "scene2", "--out", str(out), "--force", "--start", "3,1,90"]) == 0
+    assert main(["show-world", "scene2", "--out", str(out), "--force", "--start", "3,1,90deg"]) == 0
     assert main(["show-world", str(tmp_path / "none.yaml"), "--out", str(tmp_path / "x.png")]) == 2
     assert "none.yaml" in _one_line_error(capsys)
 
@@ -195,7 +320,7 @@ def test_help_exits_0(argv, capsys):
 def test_run_help_gives_units_and_defaults(capsys):
     main(["run", "--help"])
     text = " ".join(capsys.readouterr().out.split())
-    for needle in ("DEGREES", "seconds (default: 400)", "(default: scene1", "(default: dvw)", "(default: paper-sim)",
+    for needle in ("90deg", "seconds (default: 400)", "(default: scene1", "(default: dvw)", "(default: paper-sim)",
                    "(default: 0)", "(default: off", "metres"):
         assert needle in text, needle
 
@@ -206,11 +331,14 @@ def test_no_command_is_a_usage_error(capsys):
 
 
 # ---------------------------------------------------------------------------- helpers
-def test_parse_start_degrees():
-    assert parse_start("1, -2.5, 90") == pytest.approx((1.0, -2.5, math.pi / 2))
-    for bad in ("1,2", "1,2,3,4", "a,b,c", "1,2,inf", ""):
-        with pytest.raises(ConfigError):
-            parse_start(bad)
+def test_start_from_text_reads_the_yaw_in_its_unit():
+    assert start_from_text("1, -2.5, 90deg") == pytest.approx((1.0, -2.5, math.pi / 2))
+    assert start_from_text("1,-2.5,1.5rad") == pytest.approx((1.0, -2.5, 1.5))
+    assert start_from_text("-7.15,-4.025,-90 deg") == pytest.approx((-7.15, -4.025, -math.pi / 2))
+    for bad in ("1,2", "1,2,3,4", "a,b,cdeg", "1,2,infdeg", "1,2,deg", "1,2,90grad", "", "1,2,3"):
+        with pytest.raises(ConfigError) as info:
+            start_from_text(bad)
+        assert info.value.field == "--start"
 
 
 def test_default_run_dir(tmp_path):

@@ -4,18 +4,22 @@
 
 ``main(argv=None) -> int`` is the entry point (``[project.scripts]``) and what the tests
 call in-process. Bad input (a missing world file, a YAML with an unknown key, a start
-pose in a wall, an unknown controller or profile, a non-numeric ``--start``, an output
-that exists) prints one line on stderr, ``wallfollow: error: ...``, and returns 2;
-there is no traceback for anything the user can fix.
+pose in a wall, an unknown controller or profile, a ``--start`` whose yaw has no unit,
+an output that exists) prints one line on stderr, ``wallfollow: error: ...``, and
+returns 2; there is no traceback for anything the user can fix.
 
-Degrees appear only here: ``--start X,Y,YAW`` takes the yaw in degrees.
+A start pose is ``X,Y,YAWdeg`` or ``X,Y,YAWrad`` wherever the command line takes one
+(``--start``, or ``WORLD@X,Y,YAWdeg`` for a world), read by
+``wallfollow.sim.pose.start_from_text``. A value starting with a negative number after
+an option that takes a number list (``--start -7.15,-4.025,90deg``) is that option's
+value, not an option of its own.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
+import re
 import sys
 import time
 from collections.abc import Sequence
@@ -26,7 +30,7 @@ from ._checks import positive_number
 from .errors import ConfigError, WallfollowError
 from .side import SIDES
 
-__all__ = ["REPLAY_OUTPUT_FILES", "RUN_OUTPUT_FILES", "default_run_dir", "main", "parse_start"]
+__all__ = ["REPLAY_OUTPUT_FILES", "RUN_OUTPUT_FILES", "default_run_dir", "main"]
 
 #: Files ``wallfollow run`` may write into its output folder; ``--force`` replaces these
 #: (and deletes stale ones a previous run left) and touches nothing else.
@@ -51,22 +55,18 @@ class _Parser(argparse.ArgumentParser):
 
 
 # ---------------------------------------------------------------------------- helpers
-def parse_start(text: str) -> tuple[float, float, float]:
-    """``"X,Y,YAW"`` (metres, metres, degrees) -> ``(x_m, y_m, yaw_rad)``.
+def _world_and_start(world_text: str, start_text: str | None) -> tuple[str, Any, str]:
+    """``(world, start pose or None, the option the start came from)`` of ``--world``
+    (which may be ``WORLD@X,Y,YAW``) and ``--start``."""
+    from .sim.pose import start_from_text
+    from .sim.world_loader import split_world_start
 
-    Raises:
-        ConfigError: ``field="--start"`` for anything but three finite numbers.
-    """
-    parts = [p.strip() for p in str(text).split(",")]
-    if len(parts) != 3:
-        raise ConfigError(f"expected X,Y,YAW (metres, metres, degrees), got {text!r}", field="--start")
-    try:
-        x, y, yaw_deg = (float(p) for p in parts)
-    except ValueError:
-        raise ConfigError(f"expected three numbers X,Y,YAW (metres, metres, degrees), got {text!r}", field="--start") from None
-    if not all(math.isfinite(v) for v in (x, y, yaw_deg)):
-        raise ConfigError(f"expected finite numbers, got {text!r}", field="--start")
-    return (x, y, math.radians(yaw_deg))
+    world, at_start = split_world_start(world_text)
+    if at_start is not None and start_text is not None:
+        raise ConfigError(f"{world_text!r} has a start pose already; give it once", field="--start")
+    if at_start is not None:
+        return world, start_from_text(at_start, "--world"), "--world"
+    return world, (start_from_text(start_text) if start_text is not None else None), "--start"
 
 
 def default_run_dir(base: Path, world: str, controller: str, profile: str, seed: int) -> Path:
@@ -161,9 +161,10 @@ def _add_run_parser(sub: Any) -> None:
     p.add_argument("--world", default="scene1", metavar="NAME|PATH",
                    help="built-in world name (see 'wallfollow worlds'), YAML world file or ROS map_server YAML "
                         "(default: scene1, the paper's scene 1)")
-    p.add_argument("--start", default=None, metavar="X,Y,YAW",
-                   help="start pose: x and y in metres, yaw in DEGREES counter-clockwise from +x "
-                        "(default: the world's start pose; write --start=-1,2,90 when X is negative)")
+    p.add_argument("--start", default=None, metavar="X,Y,YAWdeg|YAWrad",
+                   help="start pose: x and y in metres, the yaw counter-clockwise from +x with its unit, "
+                        "e.g. 2,0.8,90deg or -7.15,-4.025,1.5708rad (default: the world's start pose; "
+                        "WORLD@X,Y,YAWdeg as --world gives one too)")
     p.add_argument("--side", default=None, choices=SIDES,
                    help="which wall to follow (default: the params file's side, else the world's, else right)")
     p.add_argument("--controller", default="dvw", metavar="NAME",
@@ -215,10 +216,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .runs.spec import resolve_episode
 
     # Check everything the user gave before simulating anything.
-    start = parse_start(args.start) if args.start is not None else None
+    world, start, start_option = _world_and_start(args.world, args.start)
     try:
         episode = resolve_episode(
-            args.world,
+            world,
             args.controller,
             args.profile,
             seed=args.seed,
@@ -229,7 +230,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
             unknown_is_free=args.unknown_is_free,
         )
     except ConfigError as err:
-        option = _RUN_OPTION_OF_FIELD.get(err.field or "") if err.source is None else None
+        options = {**_RUN_OPTION_OF_FIELD, "start": start_option}
+        option = options.get(err.field or "") if err.source is None else None
         if option is None:
             raise
         raise ConfigError(err.message, field=option) from None
@@ -247,7 +249,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         out = Path(args.out)
         _check_out_dir(out, args.force)
     else:
-        out = default_run_dir(Path("runs"), args.world, args.controller, profile.name, args.seed)
+        out = default_run_dir(Path("runs"), world, args.controller, profile.name, args.seed)
 
     keep_io = record is not None
     # The compiled path runs a whole episode faster than a bar could be drawn; the
@@ -352,12 +354,12 @@ def _cmd_controllers(args: argparse.Namespace) -> int:
 def _cmd_show_world(args: argparse.Namespace) -> int:
     from .sim.world_loader import load_world
 
-    start = parse_start(args.start) if args.start is not None else None
-    out = Path(args.out) if args.out else Path(f"{Path(args.world).stem}.png")
+    world_name, start, _ = _world_and_start(args.world, args.start)
+    out = Path(args.out) if args.out else Path(f"{Path(world_name).stem}.png")
     if out.suffix.lower() != ".png":
         raise ConfigError(f"expected a file name ending in .png, got {str(out)!r}", field="--out")
     _check_new_file(out, args.force, "--out")
-    world = load_world(args.world, unknown_is_free=args.unknown_is_free, start=start)
+    world = load_world(world_name, unknown_is_free=args.unknown_is_free, start=start)
     from .runs.plots import plot_world
 
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -485,8 +487,9 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Draw a world (walls, obstacles, start pose and heading) to a PNG.")
     s.add_argument("world", metavar="NAME|PATH", help="built-in world name, YAML world file or map_server YAML")
     s.add_argument("--out", default=None, metavar="FILE.png", help="output image (default: NAME.png in the current folder)")
-    s.add_argument("--start", default=None, metavar="X,Y,YAW",
-                   help="start pose to draw: metres, metres, yaw in DEGREES (default: the world's)")
+    s.add_argument("--start", default=None, metavar="X,Y,YAWdeg|YAWrad",
+                   help="start pose to draw: x and y in metres, the yaw with its unit, e.g. 2,0.8,90deg "
+                        "(default: the world's)")
     s.add_argument("--unknown-is-free", action="store_true", help="map_server maps: unknown cells are free (default: unknown is solid)")
     s.add_argument("--force", action="store_true", help="replace an existing output image (default: off: never overwrite)")
     s.set_defaults(func=_cmd_show_world)
@@ -506,11 +509,34 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Options whose value is a list of numbers, so may start with a minus sign.
+_NUMBER_LIST_OPTIONS = frozenset({"--start"})
+_NEGATIVE_NUMBER = re.compile(r"-\.?[0-9]")
+
+
+def _keep_number_lists(argv: Sequence[str]) -> list[str]:
+    """``argv`` with ``--start -7.15,-4.025,90deg`` joined into ``--start=-7.15,...``.
+
+    argparse reads a word that starts with ``-`` as an option unless it is one plain
+    negative number, so a number list like a start pose with a negative x would need
+    ``=``. A word that starts with a negative number right after an option of
+    ``_NUMBER_LIST_OPTIONS`` is taken as that option's value; everything else, and
+    everything after ``--``, is left to argparse as it is.
+    """
+    out: list[str] = []
+    for word in argv:
+        if out and out[-1] in _NUMBER_LIST_OPTIONS and _NEGATIVE_NUMBER.match(word) and "--" not in out:
+            out[-1] = f"{out[-1]}={word}"
+        else:
+            out.append(word)
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``wallfollow`` with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args = parser.parse_args(_keep_number_lists(sys.argv[1:] if argv is None else argv))
     except SystemExit as exc:  # --help (0) or a usage error (2), already printed
         return int(exc.code or 0)
     try:

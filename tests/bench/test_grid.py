@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import math
 import pickle
 
 import pytest
 
 from wallfollow.bench.grid import EpisodeSpec, build_grid, seed_list
 from wallfollow.errors import ConfigError
+from wallfollow.sim.pose import Pose
 
 
 def test_grid_is_the_product_in_nesting_order() -> None:
@@ -29,6 +31,25 @@ def test_specs_are_plain_picklable_data() -> None:
     back = pickle.loads(pickle.dumps(spec))
     assert back == spec and back.range_noise_sigma_m == 0.0
     assert "some/dir/world.yaml / dvw / paper-robot / seed 7" == spec.label
+
+
+def test_a_world_with_a_start_is_split_once_and_shown_as_written() -> None:
+    specs = build_grid(["maps/lab.yaml@-1.5,2,90deg", "maps/lab.yaml@3,2,0.5rad", "w"], ["dvw"], ["paper-sim"], [0],
+                       duration_s=1.0)  # fmt: skip
+    first, second, plain = specs
+    assert (first.world, first.start_text) == ("maps/lab.yaml", "-1.5,2,90deg")
+    assert first.start == pytest.approx((-1.5, 2.0, math.pi / 2))
+    assert isinstance(first.start, Pose) and second.start == Pose(3.0, 2.0, 0.5)
+    assert first.world_label == "maps/lab.yaml@-1.5,2,90deg" and first.label.startswith("maps/lab.yaml@-1.5,2,90deg / ")
+    assert (plain.world, plain.start, plain.start_text, plain.world_label) == ("w", None, None, "w")
+    assert pickle.loads(pickle.dumps(first)) == first
+
+
+@pytest.mark.parametrize("world", ["lab.yaml@1,2,90", "lab.yaml@1,2", "lab.yaml@1,x,0deg"])
+def test_a_bad_start_after_a_world_names_worlds(world: str) -> None:
+    with pytest.raises(ConfigError) as info:
+        build_grid([world], ["dvw"], ["paper-sim"], [0], duration_s=1.0)
+    assert info.value.field == "worlds"
 
 
 def test_seed_list() -> None:

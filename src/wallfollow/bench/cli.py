@@ -75,7 +75,8 @@ def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--worlds",
         nargs="+",
         metavar="NAME|PATH",
-        help="built-in world names or world files (default: all built-in worlds)",
+        help="built-in world names or world files; WORLD@X,Y,YAWdeg (or YAWrad) gives a start pose, "
+        "e.g. for a map_server map (default: all built-in worlds)",
     )
     p.add_argument(
         "--controllers",
@@ -260,7 +261,7 @@ def run_bench(args: argparse.Namespace) -> int:
             duration_s=args.duration_s,
             range_noise_sigma_m=args.range_noise_m,
         )
-        check_worlds(worlds, remote=remote)
+        check_worlds(specs, remote=remote)
         from .executors import make_executor
 
         executor = make_executor(jobs=args.jobs, scheduler=args.scheduler)

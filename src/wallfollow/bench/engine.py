@@ -155,8 +155,9 @@ def bench_world(name_or_path: str) -> Any:
 
 
 def resolve_spec(spec: EpisodeSpec, **extra: Any) -> Any:
-    """The ``Episode`` of ``spec`` (``resolve_episode`` with the bench's world cache and
-    range noise); ``extra`` goes to the resolver (params, strategies, faults)."""
+    """The ``Episode`` of ``spec`` (``resolve_episode`` with the bench's world cache,
+    the spec's start and range noise); ``extra`` goes to the resolver (params,
+    strategies, faults)."""
     from ..runs.spec import resolve_episode
 
     return resolve_episode(
@@ -165,6 +166,7 @@ def resolve_spec(spec: EpisodeSpec, **extra: Any) -> Any:
         spec.profile,
         seed=spec.seed,
         duration_s=spec.duration_s,
+        start=spec.start,
         range_noise_sigma_m=bench_noise_sigma_m(spec),
         **extra,
     )

@@ -2,7 +2,9 @@
 
 A spec is plain, picklable data (strings, ints, floats) so it crosses process and
 network boundaries unchanged: the world travels as the name or path string the user
-gave, and each worker loads it itself. The grid's order (worlds, then controllers, then
+gave, and each worker loads it itself. A world written ``WORLD@X,Y,YAWdeg`` (e.g. a
+map_server map, which has no start pose of its own) is split here, once, into the world
+and its start ``Pose``; results show it as written. The grid's order (worlds, then controllers, then
 profiles, then seeds, each in the order given) is the order of ``results.csv`` and of
 the summary tables, whatever order the episodes finish in.
 """
@@ -12,9 +14,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from .._checks import positive_number
 from ..errors import ConfigError
+
+if TYPE_CHECKING:
+    from ..sim.pose import Pose
 
 __all__ = ["EpisodeSpec", "build_grid", "seed_list"]
 
@@ -25,7 +31,7 @@ class EpisodeSpec:
 
     Attributes:
         index: position in the grid (0-based); results are sorted by it.
-        world: a built-in world name or a path to a world file, exactly as given.
+        world: a built-in world name or a path to a world file, as given.
         controller: a controller name from ``wallfollow.control.registry.CONTROLLERS``.
         profile: a run profile name (``paper-sim``, ``paper-robot``).
         seed: the episode's seed; it drives the range noise (and any other randomness
@@ -33,6 +39,8 @@ class EpisodeSpec:
         duration_s: simulated time limit of the episode, seconds (> 0).
         range_noise_sigma_m: standard deviation of the lidar's Gaussian range noise in
             metres, overriding the profile's own value; ``None`` keeps the profile's.
+        start: the start pose in place of the world's (radians), or ``None``.
+        start_text: ``start`` as the user wrote it (``"X,Y,YAWdeg"``), or ``None``.
     """
 
     index: int
@@ -42,11 +50,18 @@ class EpisodeSpec:
     seed: int
     duration_s: float
     range_noise_sigma_m: float | None = None
+    start: Pose | None = None
+    start_text: str | None = None
+
+    @property
+    def world_label(self) -> str:
+        """The world as the user wrote it: ``world``, or ``world@start_text``."""
+        return self.world if self.start_text is None else f"{self.world}@{self.start_text}"
 
     @property
     def label(self) -> str:
         """``world / controller / profile / seed N``, for messages."""
-        return f"{self.world} / {self.controller} / {self.profile} / seed {self.seed}"
+        return f"{self.world_label} / {self.controller} / {self.profile} / seed {self.seed}"
 
 
 def _names(values: Iterable[str], field: str) -> tuple[str, ...]:
@@ -92,12 +107,14 @@ def build_grid(
 
     Names are checked for shape only (non-empty, no duplicates); whether a world loads
     or a controller exists is found out when the episode runs, so one bad entry fails
-    its own episodes and not the whole benchmark.
+    its own episodes and not the whole benchmark. A world ``WORLD@X,Y,YAWdeg`` (or
+    ``...rad``) gives its start pose, read here by ``start_from_text``.
 
     Raises:
         ConfigError: naming the field (``worlds``, ``controllers``, ``profiles``,
             ``seeds``, ``duration_s``, ``range_noise_sigma_m``) for an empty list, a
-            duplicate, a negative or non-integer seed, a duration that is not a finite
+            duplicate, a world's start that is not ``X,Y,YAWdeg`` or ``X,Y,YAWrad``, a
+            negative or non-integer seed, a duration that is not a finite
             number > 0 or a noise sigma that is not a finite number >= 0.
     """
     w = _names(worlds, "worlds")
@@ -120,8 +137,13 @@ def build_grid(
                 f"must be a finite number >= 0, got {range_noise_sigma_m!r}", field="range_noise_sigma_m"
             )
         range_noise_sigma_m = float(range_noise_sigma_m)
+    from ..sim.pose import start_from_text
+    from ..sim.world_loader import split_world_start
+
     specs: list[EpisodeSpec] = []
-    for world in w:
+    for entry in w:
+        world, start_text = split_world_start(entry)
+        start = start_from_text(start_text, "worlds") if start_text is not None else None
         for controller in c:
             for profile in p:
                 for seed in s:
@@ -134,6 +156,8 @@ def build_grid(
                             seed=seed,
                             duration_s=float(duration_s),
                             range_noise_sigma_m=range_noise_sigma_m,
+                            start=start,
+                            start_text=start_text,
                         )
                     )
     return tuple(specs)

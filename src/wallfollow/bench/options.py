@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from ..errors import ConfigError
+from .grid import EpisodeSpec
 
 __all__ = [
     "OPTION_OF_FIELD",
@@ -60,19 +61,29 @@ def check_profiles(names: Sequence[str]) -> None:
             )
 
 
-def check_worlds(names: Sequence[str], *, remote: bool) -> None:
-    """Load every world once here, so a typo or a broken file stops the bench before
-    it starts. On a remote cluster a path may exist only on the workers, so paths that
-    do not exist here are left for the workers to load."""
+def check_worlds(specs: Sequence[EpisodeSpec], *, remote: bool) -> None:
+    """Load every world of ``specs`` once here, with its start, so a typo, a broken file,
+    a blocked start or a map without one stops the bench before it starts. On a remote
+    cluster a path may exist only on the workers, so paths that do not exist here are
+    left for the workers to load."""
     from ..sim.world_loader import list_worlds, load_world
 
     builtin = {name for name, _ in list_worlds()}
-    for name in names:
-        if name in builtin:
+    seen: set[str] = set()
+    for spec in specs:
+        if spec.world_label in seen:
             continue
-        if remote and not Path(name).exists():
+        seen.add(spec.world_label)
+        if spec.world in builtin and spec.start is None:
             continue
-        load_world(name)
+        if remote and spec.world not in builtin and not Path(spec.world).exists():
+            continue
+        if load_world(spec.world, start=spec.start).start is None:
+            raise ConfigError(
+                f"{spec.world!r} has no start pose; give one as WORLD@X,Y,YAWdeg, "
+                f"e.g. {spec.world}@2,0.8,90deg",
+                field="worlds",
+            )
 
 
 def check_out(out: Path, force: bool, what: str = "bench") -> None:

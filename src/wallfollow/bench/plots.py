@@ -13,6 +13,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from .engine import EpisodeRecord
+from .grid import EpisodeSpec
 from .report import sort_records
 
 __all__ = ["plot_summary"]
@@ -37,7 +38,10 @@ def plot_summary(records: Iterable[EpisodeRecord], path: str | Path, *, dpi: int
     from matplotlib.figure import Figure
 
     recs = sort_records(records)
-    worlds = list(dict.fromkeys(r.spec.world for r in recs))
+    spec_of_world: dict[str, EpisodeSpec] = {}
+    for r in recs:
+        spec_of_world.setdefault(r.spec.world_label, r.spec)
+    worlds = list(spec_of_world)
     controllers = list(dict.fromkeys(r.spec.controller for r in recs))
     profiles = list(dict.fromkeys(r.spec.profile for r in recs))
     n = max(1, len(worlds))
@@ -56,7 +60,7 @@ def plot_summary(records: Iterable[EpisodeRecord], path: str | Path, *, dpi: int
         left_out = 0
         top_mps = 0.0
         for rec in recs:
-            if rec.spec.world != world:
+            if rec.spec.world_label != world:
                 continue
             m = rec.metrics or {}
             x = _number(m.get("mean_abs_wall_error_m"))
@@ -76,7 +80,10 @@ def plot_summary(records: Iterable[EpisodeRecord], path: str | Path, *, dpi: int
                 alpha=0.85,
                 linewidths=1.5 if collided else 0.0,
             )
-        title = Path(world).stem if ("/" in world or world.endswith((".yaml", ".yml"))) else world
+        name = spec_of_world[world].world
+        title = Path(name).stem if ("/" in name or name.endswith((".yaml", ".yml"))) else name
+        if spec_of_world[world].start_text is not None:
+            title += f"@{spec_of_world[world].start_text}"
         ax.set_title(title + (f" ({left_out} not shown)" if left_out else ""), fontsize=10)
         ax.set_xlabel("mean |true wall error| [m]")
         ax.set_ylabel("mean speed [m/s]")

@@ -107,7 +107,7 @@ def _row(rec: EpisodeRecord, columns: Sequence[str]) -> list[str]:
     metrics = rec.metrics or {}
     noise = metrics.get("range_noise_sigma_m", spec.range_noise_sigma_m)
     fixed: dict[str, Any] = {
-        "world": spec.world,
+        "world": spec.world_label,
         "controller": spec.controller,
         "profile": spec.profile,
         "seed": spec.seed,
@@ -215,7 +215,7 @@ def summarize(records: Iterable[EpisodeRecord], *, pooled: bool = False) -> list
     groups: dict[tuple[str, str, str], list[EpisodeRecord]] = {}
     for rec in sort_records(records):
         s = rec.spec
-        groups.setdefault((POOLED if pooled else s.world, s.controller, s.profile), []).append(rec)
+        groups.setdefault((POOLED if pooled else s.world_label, s.controller, s.profile), []).append(rec)
     rows = []
     for (world, controller, profile), recs in groups.items():
         ok = [r.metrics for r in recs if r.ok and r.metrics is not None]

@@ -104,7 +104,7 @@ class StressSpec(EpisodeSpec):
 
     @property
     def label(self) -> str:
-        return f"{self.world} / {self.controller} / {self.profile} / {self.fault}={self.level:g} / seed {self.seed}"
+        return f"{self.world_label} / {self.controller} / {self.profile} / {self.fault}={self.level:g} / seed {self.seed}"
 
 
 def build_stress_grid(
@@ -303,7 +303,8 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--controller", nargs="+", default=None, metavar="NAME",
                    help=f"controller names (default: {' '.join(DEFAULT_CONTROLLERS)}; see 'wallfollow controllers')")
     p.add_argument("--world", default=DEFAULT_WORLD, metavar="NAME|PATH",
-                   help=f"built-in world name or world file (default: {DEFAULT_WORLD})")
+                   help=f"built-in world name or world file; WORLD@X,Y,YAWdeg (or YAWrad) gives a start pose "
+                        f"(default: {DEFAULT_WORLD})")
     p.add_argument("--profile", default=DEFAULT_PROFILE, metavar="NAME",
                    help=f"run profile; the fault comes on top of it (default: {DEFAULT_PROFILE})")
     p.add_argument("--fault", default="noise", choices=tuple(FAULT_KINDS), help="the fault to sweep (default: noise)")
@@ -397,7 +398,7 @@ def run_stress(args: argparse.Namespace) -> int:
             range_noise_sigma_m=args.range_noise_m,
         )
         remote = args.scheduler is not None and args.scheduler != "local"
-        check_worlds([args.world], remote=remote)
+        check_worlds(specs, remote=remote)
         from .executors import make_executor
 
         executor = make_executor(jobs=args.jobs, scheduler=args.scheduler)

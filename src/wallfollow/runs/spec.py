@@ -292,7 +292,7 @@ def resolve_episode(
     dvw_params = _dvw_params(name, prof, run_side, params, params_source)
     chosen = _strategies(name, strategies)
     if start is None and world.start is None:
-        raise ConfigError(f"world {world.name!r} has no start pose; give one (--start X,Y,YAW)", field="start")
+        raise ConfigError(f"world {world.name!r} has no start pose; give one", field="start")
     segments, circles = world_arrays(world)
     pose = validate_start(world, start, prof.robot.body_radius_m, segments, circles)
     d_wall = float(dvw_params.d_wall_m) if dvw_params is not None else DEFAULT_D_WALL_M

@@ -35,7 +35,8 @@ def add_tune_parser(subparsers: Any) -> argparse.ArgumentParser:
             "so the same command resumes an interrupted run."
         ),
     )
-    p.add_argument("--worlds", nargs="+", required=True, metavar="NAME|PATH", help="worlds to tune on")
+    p.add_argument("--worlds", nargs="+", required=True, metavar="NAME|PATH",
+                   help="worlds to tune on; WORLD@X,Y,YAWdeg (or YAWrad) gives a start pose, e.g. for a map")
     p.add_argument("--profile", default="paper-sim", metavar="NAME", help="run profile (default: paper-sim)")
     p.add_argument(
         "--controller",
@@ -99,13 +100,10 @@ def run_tune_command(args: argparse.Namespace) -> int:
     from ..bench.executors import make_executor
     from ..bench.grid import seed_list
     from ..runs.profiles import get_profile
-    from ..sim.world_loader import load_world
     from .study import run_tune
 
     get_profile(args.profile)
     seeds = seed_list(args.seeds)
-    for w in args.worlds:  # fail on a bad world before any trial runs
-        load_world(w)
     out = Path(args.out)
     _check_out(out, args.force)
 

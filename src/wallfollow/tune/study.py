@@ -125,11 +125,13 @@ def run_tune(
 
     Raises:
         ConfigError: for an untunable controller, a bad trial count, a world that does
-            not load, or a study in ``out`` made with other settings.
+            not load or has no start pose (``WORLD@X,Y,YAWdeg`` gives one), or a study
+            in ``out`` made with other settings.
     """
     optuna = _import_optuna()
     from ..bench.executors import SerialExecutor, map_episodes
     from ..bench.grid import build_grid
+    from ..bench.options import check_worlds
     from ..runs.profiles import get_profile
 
     if controller not in TUNABLE_CONTROLLERS:
@@ -138,6 +140,7 @@ def run_tune(
         raise ConfigError(f"must be an integer >= 1, got {trials!r}", field="trials")
     prof = get_profile(profile)
     grid = build_grid(worlds, [controller], [profile], list(seeds), duration_s=duration_s)
+    check_worlds(grid, remote=False)  # a bad world or start fails here, before any trial
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     settings = {
