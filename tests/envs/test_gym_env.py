@@ -24,6 +24,7 @@ from wallfollow.envs.wall_follow import side_wall_tangent  # noqa: E402
 from wallfollow.errors import ConfigError  # noqa: E402
 from wallfollow.runs.profiles import get_profile  # noqa: E402
 from wallfollow.sim.lidar import Lidar  # noqa: E402
+from wallfollow.sim.pose import Pose  # noqa: E402
 from wallfollow.sim.robot import side_wall_distance  # noqa: E402
 from wallfollow.sim.simulation import Simulation  # noqa: E402
 from wallfollow.sim.world import World  # noqa: E402
@@ -133,15 +134,15 @@ def test_reward_on_a_straight_wall():
     with pytest.raises(RuntimeError):
         env.step([0.5, 0.0])
     # 0.3 m too close: minus 0.3 m * 0.1 s per step
-    env.reset(options={"start": (0.0, 0.5, 0.0)})
+    env.reset(options={"start": Pose(0.0, 0.5, 0.0)})
     _, r, *_ = env.step([0.5, 0.0])
     assert r == pytest.approx(0.05 - 0.3 * 0.1)
     # straight at the wall: no progress along it, the error still costs
-    env.reset(options={"start": (10.0, 1.5, -math.pi / 2)})
+    env.reset(options={"start": {"x_m": 10.0, "y_m": 1.5, "yaw_deg": -90}})
     _, r, _, _, info = env.step([0.5, 0.0])
     assert info["progress_m"] == pytest.approx(0.0, abs=1e-12) and r == pytest.approx(-0.7 * 0.1)
     # the other way round, the followed (right) side is the other wall: it is followed
-    env.reset(options={"start": (10.0, 2.2, math.pi)})
+    env.reset(options={"start": {"x_m": 10.0, "y_m": 2.2, "yaw_rad": math.pi}})
     _, r, _, _, info = env.step([0.5, 0.0])
     assert info["progress_m"] == pytest.approx(0.05) and r == pytest.approx(0.05)
     # nothing on the followed side: no progress, the capped error
@@ -155,7 +156,7 @@ def test_reward_on_a_straight_wall():
 def test_collision_terminates_with_the_penalty():
     weights = RewardParams(collision_penalty=7.0)
     env = WallFollowEnv(CORRIDOR, "paper-sim", reward=weights)
-    env.reset(seed=0, options={"start": (0.0, 0.8, -math.pi / 2)})
+    env.reset(seed=0, options={"start": Pose(0.0, 0.8, -math.pi / 2)})
     total = 0.0
     for _ in range(40):
         _, r, term, trunc, info = env.step([1.0, 0.0])
@@ -219,7 +220,8 @@ def test_render_rgb_array():
     ({"world": "no-such-world"}, "world"),
     ({"profile": "fast"}, "profile"),
     ({"side": "up"}, "side"),
-    ({"start": (0.0, 0.05, 0.0), "world": CORRIDOR}, "start"),
+    ({"start": Pose(0.0, 0.05, 0.0), "world": CORRIDOR}, "start"),
+    ({"start": {"x_m": 0.0, "y_m": 0.8}, "world": CORRIDOR}, "start.yaw_rad"),
 ])
 def test_bad_settings_are_config_errors(kwargs, field):
     with pytest.raises(ConfigError) as err:
@@ -227,6 +229,36 @@ def test_bad_settings_are_config_errors(kwargs, field):
     assert err.value.field == field
     with pytest.raises(ConfigError):
         RewardParams(progress_weight=-1.0)
+
+
+def test_a_bare_start_tuple_is_refused_with_the_forms_that_name_its_unit():
+    for start in ((0.0, 0.8, 0.5), [0.0, 0.8, 0.5]):
+        with pytest.raises(ConfigError) as err:
+            WallFollowEnv(CORRIDOR, start=start)
+        assert err.value.field == "start"
+        assert "Pose(0.0, 0.8, 0.5)" in err.value.message
+        assert "{'x_m': 0.0, 'y_m': 0.8, 'yaw_rad': 0.5}" in err.value.message
+    env = WallFollowEnv(CORRIDOR)
+    with pytest.raises(ConfigError) as err:
+        env.reset(options={"start": (0.0, 0.8, 0.5)})
+    assert err.value.field == "start" and "yaw's unit" in err.value.message
+    with pytest.raises(ConfigError) as err:
+        WallFollowEnv(CORRIDOR, start="0,0.8,0deg")
+    assert err.value.field == "start"
+
+
+def test_a_map_world_with_a_start(room_map):
+    room = str(room_map)
+    env = gym.make(ENV_ID, world=room, start={"x_m": 2.0, "y_m": 0.8, "yaw_deg": 90})
+    _, info = env.reset(seed=0)
+    assert info["pose"] == pytest.approx((2.0, 0.8, math.pi / 2))
+    _, info = env.reset(options={"start": {"x_m": 3.0, "y_m": 0.8, "yaw_rad": 0.0}})
+    assert info["pose"] == pytest.approx((3.0, 0.8, 0.0))
+    env.step([0.5, 0.0])
+    # without a start: a ConfigError naming the field, not a crash further in
+    with pytest.raises(ConfigError) as err:
+        gym.make(ENV_ID, world=room)
+    assert err.value.field == "start" and "no start pose" in err.value.message
 
 
 def test_bad_action_is_a_clear_error():

@@ -47,8 +47,13 @@ length), ``true_wall_dist_m``, ``clearance_m``, ``progress_m``, ``collisions``,
 
 Randomness: ``reset(seed=...)`` seeds ``self.np_random``, the only generator (lidar
 noise and wheel slip, drawn in the simulator's order). Same seed, same actions, same
-episode, bit for bit. ``reset(options={"start": (x_m, y_m, yaw_rad)})`` overrides the
-world's start pose for one episode.
+episode, bit for bit. ``reset(options={"start": ...})`` overrides the world's start
+pose for one episode.
+
+Start poses (``start=`` and ``options["start"]``) are a ``Pose`` (radians) or a mapping
+that names the yaw's unit, ``{"x_m": 2.0, "y_m": 0.8, "yaw_deg": 90}`` or ``{..,
+"yaw_rad": 1.571}``, as in a world file; a bare ``(x, y, yaw)`` is refused because it
+does not say which. A world without a start pose of its own (a map_server map) needs one.
 
 Rendering: ``render_mode="rgb_array"`` returns a ``(H, W, 3)`` uint8 top view drawn by
 a small numpy rasteriser (walls, lidar hits, the robot and its heading); no matplotlib.
@@ -57,8 +62,9 @@ a small numpy rasteriser (walls, lidar hits, the robot and its heading); no matp
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -70,7 +76,10 @@ from ..errors import ConfigError
 from ..scan import LaserScan
 from ..side import side_sign
 
-__all__ = ["RewardParams", "WallFollowEnv", "side_wall_tangent"]
+if TYPE_CHECKING:
+    from ..sim.pose import Pose
+
+__all__ = ["RewardParams", "WallFollowEnv", "env_start", "side_wall_tangent"]
 
 _WALL_OBS_SIZE = 5
 
@@ -166,6 +175,33 @@ def side_wall_tangent(
     return uy, -ux, best
 
 
+def env_start(value: Any, field: str = "start") -> Pose:
+    """A start pose given to the environment: a ``Pose`` (radians) as it is, a mapping
+    ``{x_m, y_m, yaw_rad | yaw_deg}`` read as a world file's ``start``.
+
+    Raises:
+        ConfigError: naming ``field``, for a bare tuple or list (with the two forms that
+            say its unit, filled in with its numbers) or anything else.
+    """
+    from ..sim.pose import Pose
+    from ..sim.yaml_fields import start_from_mapping
+
+    if isinstance(value, Pose):
+        return value
+    if isinstance(value, Mapping):
+        return start_from_mapping(value, None, field)
+    if isinstance(value, (list, tuple)) and len(value) == 3:
+        x, y, yaw = value
+        raise ConfigError(
+            f"a bare {tuple(value)!r} does not say the yaw's unit; pass Pose({x}, {y}, {yaw}) "
+            f"(radians) or {{'x_m': {x}, 'y_m': {y}, 'yaw_rad': {yaw}}} ('yaw_deg' for degrees)",
+            field=field,
+        )
+    raise ConfigError(
+        f"expected a Pose or a mapping {{x_m, y_m, yaw_rad | yaw_deg}}, got {value!r}", field=field
+    )
+
+
 class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
     """Follow a wall in a ``wallfollow.sim`` world (see the module docstring).
 
@@ -173,7 +209,8 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
         world: a built-in world name, a world YAML path or a ``World`` (default scene1).
         profile: a run profile name or ``Profile`` (``paper-sim``, ``paper-robot``).
         side: the wall to follow; default the world's, else ``"right"``.
-        start: start pose ``(x_m, y_m, yaw_rad)``; default the world's.
+        start: start pose, a ``Pose`` or ``{x_m, y_m, yaw_deg | yaw_rad}`` (``env_start``);
+            default the world's (required for a world without one, e.g. a map).
         observe_wall: add the DVW virtual-wall state to the observation (a ``Dict``).
         time_limit_s: the episode is truncated after this much simulated time.
         d_wall_m: the wall distance the error is measured against, metres.
@@ -213,7 +250,8 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
         # The episode is described and checked by the one resolver; the policy is the
         # agent, so it names no controller.
         try:
-            episode = resolve_episode(world, None, profile, side=side, start=start, duration_s=time_limit_s)
+            pose = env_start(start) if start is not None else None
+            episode = resolve_episode(world, None, profile, side=side, start=pose, duration_s=time_limit_s)
         except ConfigError as err:
             if err.field != "duration_s":
                 raise
@@ -322,7 +360,7 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
         start = self.start
         if options and options.get("start") is not None:
             start = self._validate_start(
-                self.world, options["start"], self.robot.body_radius_m, self._segments, self._circles
+                self.world, env_start(options["start"]), self.robot.body_radius_m, self._segments, self._circles
             )
         stepper = self._stepper
         stepper.reset(start, self.np_random)
