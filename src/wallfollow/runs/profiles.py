@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     from ..sim.lidar import LidarParams
     from ..sim.robot import RobotParams
 
-__all__ = ["PROFILES", "Profile", "get_profile", "paper_robot", "paper_sim", "profile_names"]
+__all__ = ["PROFILES", "Profile", "get_profile", "paper_robot", "paper_sim", "profile_names", "with_lidar"]
 
 
 @dataclass(frozen=True)
@@ -136,23 +136,13 @@ _ROBOT_DESCRIPTION = (
 
 def paper_sim() -> Profile:
     """The paper's simulation (Sec. IV-A), see ``docs/reproduction.md``."""
-    from ..sim.lidar import LidarParams
+    from ..sim.lidar_presets import paper_lidar
     from ..sim.robot import RobotParams
 
-    dt_s = 0.1
     return Profile(
         name="paper-sim",
         description=_SIM_DESCRIPTION,
-        lidar=LidarParams(
-            num_beams=360,
-            angle_min_rad=-math.pi,
-            angle_increment_rad=math.radians(1.0),
-            range_max_m=5.0,
-            noise_sigma_m=0.0,
-            dropout_prob=0.0,
-            no_return="inf",
-            rate_hz=1.0 / dt_s,
-        ),
+        lidar=paper_lidar(),  # scanned every 0.1 s control step
         robot=RobotParams(
             axle_m=0.3,
             wheel_speed_max_mps=math.inf,
@@ -161,40 +151,19 @@ def paper_sim() -> Profile:
             slip_sigma=0.0,
         ),
         v_max_mps=1.0,
-        dt_s=dt_s,
+        dt_s=0.1,
     )
-
-
-#: RPLIDAR A1M8 datasheet (Slamtec, rev 1.0, 2016), "Measurement Performance": range
-#: 0.15-12 m, 1 degree angular resolution at the typical 5.5 Hz scan rate (360 samples
-#: per scan), distance resolution < 0.5 mm below 1.5 m and < 1 % of the distance over
-#: the whole range. The datasheet states resolution, not noise; we take a Gaussian
-#: sigma of 1 % of 2 m (the far end of the wall points the fit relies on at d_w = 0.8 m).
-RPLIDAR_A1_RANGE_MIN_M = 0.15
-RPLIDAR_A1_RANGE_MAX_M = 12.0
-RPLIDAR_A1_SCAN_RATE_HZ = 5.5
-RPLIDAR_A1_NOISE_SIGMA_M = 0.02
 
 
 def paper_robot() -> Profile:
     """The paper's robot experiment (Sec. IV-B), see ``docs/reproduction.md``."""
-    from ..sim.lidar import LidarParams
+    from ..sim.lidar_presets import rplidar_a1
     from ..sim.robot import RobotParams
 
     return Profile(
         name="paper-robot",
         description=_ROBOT_DESCRIPTION,
-        lidar=LidarParams(
-            num_beams=360,
-            angle_min_rad=-math.pi,
-            angle_increment_rad=math.radians(1.0),
-            range_min_m=RPLIDAR_A1_RANGE_MIN_M,
-            range_max_m=RPLIDAR_A1_RANGE_MAX_M,
-            noise_sigma_m=RPLIDAR_A1_NOISE_SIGMA_M,
-            dropout_prob=0.01,
-            no_return="inf",
-            rate_hz=RPLIDAR_A1_SCAN_RATE_HZ,
-        ),
+        lidar=rplidar_a1(),  # the RPLIDAR A1M8 datasheet's range and rate, our noise model
         robot=RobotParams(
             axle_m=0.3,
             wheel_speed_max_mps=0.8,
@@ -232,3 +201,9 @@ def get_profile(name: str | Profile) -> Profile:
     if entry is None:
         raise ConfigError(f"unknown profile {name!r}; valid profiles: {', '.join(PROFILES)}", field="profile")
     return entry[1]()
+
+
+def with_lidar(profile: Profile, lidar: LidarParams, name: str) -> Profile:
+    """``profile`` with ``lidar`` in place of its own (``--lidar NAME``); the description
+    says which lidar it is, the profile keeps its name."""
+    return dataclasses.replace(profile, lidar=lidar, description=f"{profile.description}; lidar {name}")

@@ -315,15 +315,22 @@ class LidarParams:
                 kwargs[key] = value
         try:
             if "fov_deg" in data:
-                for clash in ("num_beams", "angle_min_rad", "angle_increment_rad"):
+                for clash in ("angle_min_rad", "angle_increment_rad"):
                     if clash in kwargs:
                         key = clash if clash in data else clash[: -len("_rad")] + "_deg"
                         raise ConfigError("cannot be combined with fov_deg", field=key)
-                if "resolution_deg" not in data:
-                    raise ConfigError("is required with fov_deg", field="resolution_deg")
+                fov_rad = math.radians(float_of(data["fov_deg"], "fov_deg"))
+                if "resolution_deg" in data and "num_beams" in data:
+                    raise ConfigError("give resolution_deg or num_beams with fov_deg, not both", field="num_beams")
+                if "resolution_deg" not in data and "num_beams" not in data:
+                    raise ConfigError("is required with fov_deg (or num_beams)", field="resolution_deg")
+                if "num_beams" in data:
+                    resolution_rad = fov_rad / _steps_of_beams(kwargs.pop("num_beams"), fov_rad)
+                else:
+                    resolution_rad = math.radians(float_of(data["resolution_deg"], "resolution_deg"))
                 return cls.from_fov(
-                    math.radians(float_of(data["fov_deg"], "fov_deg")),
-                    math.radians(float_of(data["resolution_deg"], "resolution_deg")),
+                    fov_rad,
+                    resolution_rad,
                     centre_rad=math.radians(float_of(data.get("centre_deg", 0.0), "centre_deg")),
                     **kwargs,
                 )
@@ -367,6 +374,19 @@ class LidarParams:
     def is_noisy(self) -> bool:
         """True when a scan draws random numbers (noise or dropouts)."""
         return self.noise_sigma_m > 0.0 or self.dropout_prob > 0.0
+
+
+def _steps_of_beams(num_beams: Any, fov_rad: float) -> int:
+    """The number of beam steps ``num_beams`` beams make over ``fov_rad`` (``from_fov``'s
+    layout: a full circle has as many steps as beams, a partial view one fewer)."""
+    if isinstance(num_beams, bool) or not isinstance(num_beams, (int, np.integer)):
+        raise ConfigError(f"expected an integer, got {num_beams!r}", field="num_beams")
+    full = abs(fov_rad - _TWO_PI) <= 1e-9 * _TWO_PI
+    steps = int(num_beams) if full else int(num_beams) - 1
+    if steps < 1:
+        raise ConfigError(f"must be >= {1 if full else 2} for this field of view, got {num_beams}",
+                          field="num_beams")
+    return steps
 
 
 # ====================================================================== numba kernels
