@@ -31,6 +31,29 @@ def test_specs_are_plain_picklable_data() -> None:
     assert "some/dir/world.yaml / dvw / paper-robot / seed 7" == spec.label
 
 
+def test_a_lidar_travels_as_plain_data_and_replaces_the_profiles(tmp_path) -> None:
+    from wallfollow.bench.engine import bench_noise_sigma_m, resolve_spec
+    from wallfollow.sim.lidar_presets import load_lidar
+
+    path = tmp_path / "lidar.yaml"
+    path.write_text("preset: sick-lms200\nmount_x_m: 0.1\n")
+    specs = build_grid(["corridor"], ["dvw"], ["paper-sim", "paper-robot"], [0], duration_s=1.0, lidar=str(path))
+    want = load_lidar(path)
+    path.unlink()  # a worker needs no file: the spec carries the values
+    for spec in specs:
+        back = pickle.loads(pickle.dumps(spec))
+        assert back == spec and back.lidar == str(path)
+        profile = resolve_spec(back).profile
+        assert profile.name == spec.profile and profile.lidar == want.__class__(
+            **{**dict(spec.lidar_items), "noise_sigma_m": bench_noise_sigma_m(spec)})
+        assert profile.lidar.mount_x_m == 0.1 and profile.lidar.num_beams == 361
+    # a noiseless lidar gets the bench's noise, whatever the profile's own
+    assert {bench_noise_sigma_m(s) for s in specs} == {0.01}
+    with pytest.raises(ConfigError) as err:
+        build_grid(["corridor"], ["dvw"], ["paper-sim"], [0], duration_s=1.0, lidar="velodyne")
+    assert err.value.field == "lidar"
+
+
 def test_seed_list() -> None:
     assert seed_list(3) == (0, 1, 2)
     assert seed_list(2, 10) == (10, 11)

@@ -37,7 +37,7 @@ def test_the_parser_stands_alone() -> None:
 
 def test_tiny_sweep_writes_every_file(tmp_path, capsys, saved_figures) -> None:
     out = tmp_path / "st"
-    argv = ["stress", "--controller", "dvw", "--world", "corridor", "--fault", "dropout",
+    argv = ["stress", "--controllers", "dvw", "--world", "corridor", "--fault", "dropout",
             "--levels", "0", "0.97", "--seeds", "2", "--duration-s", "12", "--jobs", "1",
             "--out", str(out), "--no-progress"]  # fmt: skip
     assert _main(argv) == 0
@@ -50,7 +50,7 @@ def test_tiny_sweep_writes_every_file(tmp_path, capsys, saved_figures) -> None:
     assert len(episodes) == 4 and {e["fault"] for e in episodes} == {"dropout"}
     assert [float(e["fault_level"]) for e in episodes] == [0.0, 0.0, 0.97, 0.97]
     run = json.loads((out / "run.json").read_text())
-    assert run["command"].startswith("wallfollow stress --controller dvw --world corridor")
+    assert run["command"].startswith("wallfollow stress --controllers dvw --world corridor")
     assert set(run["first_collision_level"]) == {"dvw"}
     # Nearly blind, DVW loses the wall: its error or its progress must differ from clean.
     clean, blind = rows
@@ -72,7 +72,7 @@ def test_tiny_sweep_writes_every_file(tmp_path, capsys, saved_figures) -> None:
     [
         (["--levels", "0", "-1"], "--levels"),
         (["--levels", "0.1", "0.1"], "--levels"),
-        (["--controller", "nope"], "--controller"),
+        (["--controllers", "nope"], "--controllers"),
         (["--world", "/no/such/world.yaml"], "world.yaml"),
         (["--profile", "fast"], "--profile"),
         (["--seeds", "0"], "--seeds"),

@@ -111,6 +111,26 @@ def test_cli_tune(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert "trials" in capsys.readouterr().err
 
 
+def test_cli_tune_with_a_lidar(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import json
+
+    lidar = tmp_path / "lidar.yaml"
+    lidar.write_text("preset: hokuyo-ust-10lx\nmount_x_m: 0.05\n")
+    out = tmp_path / "t"
+    argv = ["tune", "--worlds", "pillar", "--trials", "1", "--jobs", "1", "--out", str(out), "--lidar", str(lidar)]
+    assert main(argv) == 0
+    settings = json.loads((out / "tune.json").read_text())["settings"]
+    assert settings["lidar"]["name"] == str(lidar)
+    assert settings["lidar"]["params"]["num_beams"] == 1081 and settings["lidar"]["params"]["mount_x_m"] == 0.05
+    assert f"--lidar {lidar}" in (out / "best_params.yaml").read_text()
+    # The study goes on with its lidar only: another one is refused, not mixed in.
+    capsys.readouterr()
+    assert main([*argv[:-1], "sick-lms111"]) == 2
+    assert "other settings" in capsys.readouterr().err
+    assert main([*argv[:-2], "--lidar", "nope"]) == 2
+    assert "--lidar" in capsys.readouterr().err
+
+
 def test_cli_tune_out_refuses_a_folder_without_our_study(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     user = tmp_path / "user"
     user.mkdir()

@@ -36,7 +36,15 @@ from typing import Any
 from ..errors import ConfigError
 from .engine import BENCH_RANGE_NOISE_SIGMA_M, EpisodeRecord
 from .grid import EpisodeSpec, build_grid, seed_list
-from .options import check_controllers, check_out, check_profiles, check_worlds, fail, run_options
+from .options import (
+    add_lidar_option,
+    check_controllers,
+    check_out,
+    check_profiles,
+    check_worlds,
+    fail,
+    run_options,
+)
 
 __all__ = [
     "DEFAULT_DURATION_S",
@@ -103,6 +111,7 @@ def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
         metavar="S",
         help=f"simulated time limit per episode, seconds (default: {DEFAULT_DURATION_S:g}; a lap ends it earlier)",
     )
+    add_lidar_option(p)
     p.add_argument(
         "--range-noise-m",
         type=float,
@@ -125,11 +134,12 @@ def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--scheduler",
         default=None,
         metavar="ADDRESS",
-        help="run on Dask: tcp://HOST:PORT of a running scheduler, or 'local' for a LocalCluster of --jobs workers on 127.0.0.1",
+        help="run on Dask: tcp://HOST:PORT of a running scheduler, or 'local' for a LocalCluster of --jobs workers on 127.0.0.1 "
+        "(default: none, local worker processes)",
     )
     p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"output directory (default: {DEFAULT_OUT})")
-    p.add_argument("--force", action="store_true", help="replace the bench files in an existing --out")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--force", action="store_true", help="replace the bench files in an existing --out (default: off)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (default: a bar on a terminal)")
     p.set_defaults(func=run_bench)
     return p
 
@@ -259,6 +269,7 @@ def run_bench(args: argparse.Namespace) -> int:
             seed_list(args.seeds),
             duration_s=args.duration_s,
             range_noise_sigma_m=args.range_noise_m,
+            lidar=args.lidar,
         )
         check_worlds(worlds, remote=remote)
         from .executors import make_executor
@@ -272,6 +283,7 @@ def run_bench(args: argparse.Namespace) -> int:
         "worlds": ", ".join(worlds),
         "controllers": ", ".join(controllers),
         "profiles": ", ".join(profiles),
+        **({"lidar": f"{args.lidar} (in place of each profile's)"} if args.lidar is not None else {}),
         "seeds": f"{args.seeds} (0..{args.seeds - 1})",
         "duration limit": f"{args.duration_s:g} s per episode (a completed lap ends it)",
         "range noise": (

@@ -25,6 +25,7 @@ __all__ = [
     "EpisodeOutcome",
     "EpisodeRecord",
     "bench_noise_sigma_m",
+    "bench_profile",
     "bench_world",
     "episode_outcome",
     "resolve_spec",
@@ -129,16 +130,27 @@ def run_spec_with(episode_fn: EpisodeFunction, spec: EpisodeSpec) -> EpisodeReco
 def bench_noise_sigma_m(spec: EpisodeSpec) -> float:
     """The lidar range noise (metres, 1 sigma) of ``spec``'s episode.
 
-    ``spec.range_noise_sigma_m`` when set; otherwise the profile's own noise, or
+    ``spec.range_noise_sigma_m`` when set; otherwise the lidar's own noise (the spec's
+    lidar, else the profile's), or
     ``BENCH_RANGE_NOISE_SIGMA_M`` for a noiseless profile (e.g. ``paper-sim``), so that
     seeds give different episodes.
     """
-    from ..runs.profiles import get_profile
-
     if spec.range_noise_sigma_m is not None:
         return float(spec.range_noise_sigma_m)
-    own = float(get_profile(spec.profile).lidar.noise_sigma_m)
+    own = float(bench_profile(spec).lidar.noise_sigma_m)
     return own if own > 0.0 else BENCH_RANGE_NOISE_SIGMA_M
+
+
+def bench_profile(spec: EpisodeSpec) -> Any:
+    """``spec``'s profile, with the spec's lidar (``--lidar``) in place of its own."""
+    from ..runs.profiles import get_profile, with_lidar
+
+    profile = get_profile(spec.profile)
+    if not spec.lidar_items:
+        return profile
+    from ..sim.lidar import LidarParams
+
+    return with_lidar(profile, LidarParams(**dict(spec.lidar_items)), spec.lidar)
 
 
 @functools.lru_cache(maxsize=32)
@@ -155,14 +167,14 @@ def bench_world(name_or_path: str) -> Any:
 
 
 def resolve_spec(spec: EpisodeSpec, **extra: Any) -> Any:
-    """The ``Episode`` of ``spec`` (``resolve_episode`` with the bench's world cache and
-    range noise); ``extra`` goes to the resolver (params, strategies, faults)."""
+    """The ``Episode`` of ``spec`` (``resolve_episode`` with the bench's world cache, the
+    spec's lidar and range noise); ``extra`` goes to the resolver (params, strategies, faults)."""
     from ..runs.spec import resolve_episode
 
     return resolve_episode(
         bench_world(spec.world),
         spec.controller,
-        spec.profile,
+        bench_profile(spec),
         seed=spec.seed,
         duration_s=spec.duration_s,
         range_noise_sigma_m=bench_noise_sigma_m(spec),

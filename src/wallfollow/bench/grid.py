@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from .._checks import positive_number
 from ..errors import ConfigError
@@ -33,6 +34,11 @@ class EpisodeSpec:
         duration_s: simulated time limit of the episode, seconds (> 0).
         range_noise_sigma_m: standard deviation of the lidar's Gaussian range noise in
             metres, overriding the profile's own value; ``None`` keeps the profile's.
+        lidar: the ``--lidar`` preset name or file as given, ``""`` for the profile's
+            own lidar.
+        lidar_items: that lidar's ``LidarParams`` fields as ``(name, value)`` pairs
+            (``sim.lidar_presets.lidar_items``), read once where the grid is built, so a
+            worker rebuilds it without the file; empty for the profile's lidar.
     """
 
     index: int
@@ -42,6 +48,8 @@ class EpisodeSpec:
     seed: int
     duration_s: float
     range_noise_sigma_m: float | None = None
+    lidar: str = ""
+    lidar_items: tuple[tuple[str, Any], ...] = ()
 
     @property
     def label(self) -> str:
@@ -87,8 +95,12 @@ def build_grid(
     *,
     duration_s: float,
     range_noise_sigma_m: float | None = None,
+    lidar: str | None = None,
 ) -> tuple[EpisodeSpec, ...]:
     """Every world x controller x profile x seed episode, in that nesting order.
+
+    ``lidar`` (a preset name or a lidar YAML file) replaces every profile's lidar; it
+    is read here, once, and travels in the specs as plain data.
 
     Names are checked for shape only (non-empty, no duplicates); whether a world loads
     or a controller exists is found out when the episode runs, so one bad entry fails
@@ -98,7 +110,8 @@ def build_grid(
         ConfigError: naming the field (``worlds``, ``controllers``, ``profiles``,
             ``seeds``, ``duration_s``, ``range_noise_sigma_m``) for an empty list, a
             duplicate, a negative or non-integer seed, a duration that is not a finite
-            number > 0 or a noise sigma that is not a finite number >= 0.
+            number > 0 or a noise sigma that is not a finite number >= 0;
+            ``field="lidar"`` (or the lidar file's field) for a bad lidar.
     """
     w = _names(worlds, "worlds")
     c = _names(controllers, "controllers")
@@ -120,6 +133,11 @@ def build_grid(
                 f"must be a finite number >= 0, got {range_noise_sigma_m!r}", field="range_noise_sigma_m"
             )
         range_noise_sigma_m = float(range_noise_sigma_m)
+    lidar_fields: tuple[tuple[str, Any], ...] = ()
+    if lidar is not None:
+        from ..sim.lidar_presets import lidar_items, load_lidar
+
+        lidar_fields = lidar_items(load_lidar(lidar))
     specs: list[EpisodeSpec] = []
     for world in w:
         for controller in c:
@@ -134,6 +152,8 @@ def build_grid(
                             seed=seed,
                             duration_s=float(duration_s),
                             range_noise_sigma_m=range_noise_sigma_m,
+                            lidar=lidar or "",
+                            lidar_items=lidar_fields,
                         )
                     )
     return tuple(specs)

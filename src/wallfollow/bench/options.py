@@ -1,4 +1,5 @@
-"""What ``wallfollow bench`` and ``wallfollow stress`` share on the command line.
+"""What ``wallfollow bench`` and ``wallfollow stress`` share on the command line (and
+the ``--lidar`` option every simulating command has).
 
 Both commands check their inputs the same way before any episode runs (controllers,
 profiles, worlds, the output folder), end the command line they record in ``run.json``
@@ -16,7 +17,9 @@ from pathlib import Path
 from ..errors import ConfigError
 
 __all__ = [
+    "LIDAR_HELP",
     "OPTION_OF_FIELD",
+    "add_lidar_option",
     "check_controllers",
     "check_out",
     "check_profiles",
@@ -36,7 +39,22 @@ OPTION_OF_FIELD: Mapping[str, str] = {
     "jobs": "--jobs",
     "scheduler": "--scheduler",
     "out": "--out",
+    "lidar": "--lidar",
 }
+
+#: ``--lidar``'s help, the same in run, bench, stress and tune.
+LIDAR_HELP = (
+    "the lidar, replacing the profile's for this run: a preset (see 'wallfollow lidars', e.g. "
+    "hokuyo-ust-10lx, sick-lms200) or a lidar YAML file (fov_deg, resolution_deg or num_beams, "
+    "range_min_m, range_max_m, rate_hz, noise_sigma_m, dropout_prob, mount_x_m, mount_y_m, "
+    "mount_yaw_deg; 'preset: NAME' to start from a preset; see docs/lidar.md) "
+    "(default: the profile's own lidar)"
+)
+
+
+def add_lidar_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--lidar PRESET|FILE.yaml`` to ``parser``."""
+    parser.add_argument("--lidar", default=None, metavar="PRESET|FILE.yaml", help=LIDAR_HELP)
 
 
 def check_controllers(names: Sequence[str]) -> None:
@@ -87,9 +105,11 @@ def check_out(out: Path, force: bool, what: str = "bench") -> None:
 
 
 def run_options(args: argparse.Namespace) -> list[str]:
-    """The options bench and stress share at the end of their command lines: range
-    noise and executor when given, and the output folder."""
+    """The options bench and stress share at the end of their command lines: the lidar,
+    range noise and executor when given, and the output folder."""
     parts: list[str] = []
+    if args.lidar is not None:
+        parts += ["--lidar", args.lidar]
     if args.range_noise_m is not None:
         parts += ["--range-noise-m", f"{args.range_noise_m:g}"]
     if args.scheduler is not None:

@@ -54,6 +54,7 @@ from .engine import (
 from .grid import EpisodeSpec, seed_list
 from .options import (
     OPTION_OF_FIELD,
+    add_lidar_option,
     check_controllers,
     check_out,
     check_profiles,
@@ -117,6 +118,7 @@ def build_stress_grid(
     *,
     duration_s: float,
     range_noise_sigma_m: float | None = None,
+    lidar: str | None = None,
 ) -> tuple[StressSpec, ...]:
     """Every controller x level x seed episode, in that nesting order.
 
@@ -135,7 +137,8 @@ def build_stress_grid(
         raise ConfigError("a level is listed twice", field="levels")
     for level in lv:
         fault_from_level(fault, level)  # raises for a bad name or level
-    base = build_grid([world], controllers, [profile], seeds, duration_s=duration_s, range_noise_sigma_m=range_noise_sigma_m)
+    base = build_grid([world], controllers, [profile], seeds, duration_s=duration_s, range_noise_sigma_m=range_noise_sigma_m,
+                      lidar=lidar)
     out: list[StressSpec] = []
     by_controller: dict[str, list[EpisodeSpec]] = {}
     for spec in base:
@@ -300,12 +303,13 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
             f"wall error against the level), episodes.csv and run.json into --out. Faults: {faults_help}."
         ),
     )
-    p.add_argument("--controller", nargs="+", default=None, metavar="NAME",
+    p.add_argument("--controllers", nargs="+", default=None, metavar="NAME",
                    help=f"controller names (default: {' '.join(DEFAULT_CONTROLLERS)}; see 'wallfollow controllers')")
     p.add_argument("--world", default=DEFAULT_WORLD, metavar="NAME|PATH",
                    help=f"built-in world name or world file (default: {DEFAULT_WORLD})")
     p.add_argument("--profile", default=DEFAULT_PROFILE, metavar="NAME",
                    help=f"run profile; the fault comes on top of it (default: {DEFAULT_PROFILE})")
+    add_lidar_option(p)
     p.add_argument("--fault", default="noise", choices=tuple(FAULT_KINDS), help="the fault to sweep (default: noise)")
     p.add_argument("--levels", nargs="+", type=float, default=None, metavar="L",
                    help="fault levels in the fault's unit (default: the fault's own sweep, e.g. noise: "
@@ -313,23 +317,24 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--seeds", type=int, default=DEFAULT_SEEDS, metavar="N",
                    help=f"seeds 0..N-1 per controller and level (default: {DEFAULT_SEEDS})")
     p.add_argument("--duration-s", type=float, default=DEFAULT_DURATION_S, metavar="S",
-                   help=f"simulated time limit per episode (default: {DEFAULT_DURATION_S:g}; a lap ends it earlier)")
+                   help=f"simulated time limit per episode, seconds (default: {DEFAULT_DURATION_S:g}; a lap ends it earlier)")
     p.add_argument("--range-noise-m", type=float, default=None, metavar="SIGMA",
-                   help="the base lidar noise sigma, as for 'wallfollow bench' (default: the profile's own, "
-                        "1 cm for noiseless profiles)")
+                   help="the base lidar range noise sigma in metres, as for 'wallfollow bench' (default: the "
+                        "lidar's own, 0.01 for a noiseless one)")
     p.add_argument("--jobs", type=int, default=None, metavar="J",
                    help=f"worker processes (default: all cores, {os.cpu_count() or 1} here; 1 = serial)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="run on Dask: tcp://HOST:PORT, or 'local' for a LocalCluster on 127.0.0.1")
+                   help="run on Dask: tcp://HOST:PORT, or 'local' for a LocalCluster on 127.0.0.1 "
+                        "(default: none, local worker processes)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (new or empty, or --force)")
-    p.add_argument("--force", action="store_true", help="replace the stress files in an existing --out")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--force", action="store_true", help="replace the stress files in an existing --out (default: off)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (default: a bar on a terminal)")
     p.set_defaults(func=run_stress)
     return p
 
 
 #: Settings fields as the stress command line spells them, for error messages.
-_OPTION_OF_FIELD: dict[str, str] = {**OPTION_OF_FIELD, "controllers": "--controller", "worlds": "--world",
+_OPTION_OF_FIELD: dict[str, str] = {**OPTION_OF_FIELD, "worlds": "--world",
                             "profiles": "--profile", "fault": "--fault", "levels": "--levels"}  # fmt: skip
 
 
@@ -341,7 +346,7 @@ def _fail(err: ConfigError | str) -> int:
 def _command_line(args: argparse.Namespace, controllers: Sequence[str], levels: Sequence[float]) -> str:
     import shlex
 
-    parts = ["wallfollow", "stress", "--controller", *controllers, "--world", args.world, "--profile", args.profile,
+    parts = ["wallfollow", "stress", "--controllers", *controllers, "--world", args.world, "--profile", args.profile,
              "--fault", args.fault, "--levels", *(f"{v:g}" for v in levels), "--seeds", str(args.seeds),
              "--duration-s", f"{args.duration_s:g}"]
     return shlex.join(parts + run_options(args))
@@ -380,7 +385,7 @@ def run_stress(args: argparse.Namespace) -> int:
     from ..sim.faults import FAULT_KINDS
 
     try:
-        controllers = list(args.controller or DEFAULT_CONTROLLERS)
+        controllers = list(args.controllers or DEFAULT_CONTROLLERS)
         check_controllers(controllers)
         check_profiles([args.profile])
         levels = list(args.levels if args.levels is not None else FAULT_KINDS[args.fault].default_levels)
@@ -395,6 +400,7 @@ def run_stress(args: argparse.Namespace) -> int:
             seed_list(args.seeds),
             duration_s=args.duration_s,
             range_noise_sigma_m=args.range_noise_m,
+            lidar=args.lidar,
         )
         remote = args.scheduler is not None and args.scheduler != "local"
         check_worlds([args.world], remote=remote)

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..bench.options import add_lidar_option
 from ..errors import ConfigError
 
 __all__ = ["DEFAULT_TUNE_OUT", "add_tune_parser", "run_tune_command"]
@@ -43,11 +44,12 @@ def add_tune_parser(subparsers: Any) -> argparse.ArgumentParser:
         choices=sorted(SEARCH_SPACES),
         help="dvw (the paper's strategies) or dvw-plus (default: dvw)",
     )
+    add_lidar_option(p)
     p.add_argument("--trials", type=int, required=True, metavar="N", help="finished trials wanted in the study (total)")
     p.add_argument("--seeds", type=int, default=1, metavar="S", help="seeds 0..S-1 per world in every trial (default: 1)")
-    p.add_argument("--duration-s", type=float, default=400.0, metavar="S", help="simulated time limit per episode (default: 400)")
+    p.add_argument("--duration-s", type=float, default=400.0, metavar="S", help="simulated time limit per episode, seconds (default: 400)")
     p.add_argument("--jobs", type=int, default=None, metavar="J", help="worker processes (default: all cores; 1 = serial)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="Dask: tcp://HOST:PORT or 'local'")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="Dask: tcp://HOST:PORT or 'local' (default: none, local worker processes)")
     p.add_argument("--sampler-seed", type=int, default=0, metavar="N", help="seed of the TPE sampler (default: 0)")
     p.add_argument(
         "--out",
@@ -58,7 +60,8 @@ def add_tune_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument(
         "--force",
         action="store_true",
-        help="write into an existing non-empty --out that holds no study of ours (its tune files are replaced)",
+        help="write into an existing non-empty --out that holds no study of ours (its tune files are replaced) "
+        "(default: off)",
     )
     p.set_defaults(func=run_tune_command)
     return p
@@ -121,8 +124,12 @@ def run_tune_command(args: argparse.Namespace) -> int:
             result = run_tune(
                 worlds=args.worlds, profile=args.profile, controller=args.controller, trials=args.trials,
                 out=out, seeds=seeds, duration_s=args.duration_s, executor=executor,
-                sampler_seed=args.sampler_seed, on_trial=report,
+                sampler_seed=args.sampler_seed, on_trial=report, lidar=args.lidar,
             )  # fmt: skip
+    except ConfigError as err:
+        if err.field == "lidar" and err.source is None:
+            raise ConfigError(err.message, field="--lidar") from None
+        raise
     except KeyboardInterrupt:
         print(f"wallfollow tune: interrupted; finished trials are kept in {out / 'study.db'}, run again to resume",
               file=sys.stderr)  # fmt: skip

@@ -113,6 +113,7 @@ def run_tune(
     executor: Any = None,
     sampler_seed: int = 0,
     on_trial: Callable[[int, float, dict[str, float]], None] | None = None,
+    lidar: str | None = None,
 ) -> TuneResult:
     """Tune ``controller`` on ``worlds`` x ``seeds`` under ``profile`` until the study
     in ``out`` holds ``trials`` finished trials, then write the outputs.
@@ -122,6 +123,7 @@ def run_tune(
         sampler_seed: seeds the TPE sampler (a resumed study re-seeds it, so a resumed
             run is reproducible but not identical to an uninterrupted one).
         on_trial: called after each trial with ``(number, value, summary)``.
+        lidar: a lidar preset name or lidar YAML file in place of the profile's lidar.
 
     Raises:
         ConfigError: for an untunable controller, a bad trial count, a world that does
@@ -137,7 +139,7 @@ def run_tune(
     if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
         raise ConfigError(f"must be an integer >= 1, got {trials!r}", field="trials")
     prof = get_profile(profile)
-    grid = build_grid(worlds, [controller], [profile], list(seeds), duration_s=duration_s)
+    grid = build_grid(worlds, [controller], [profile], list(seeds), duration_s=duration_s, lidar=lidar)
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     settings = {
@@ -148,6 +150,9 @@ def run_tune(
         "duration_s": float(duration_s),
         "space": {k: [p.low, p.high, p.log, p.integer] for k, p in SEARCH_SPACES[controller].items()},
     }
+    if lidar is not None:
+        # The values, not only the name: a study goes on with the lidar it started with.
+        settings["lidar"] = {"name": lidar, "params": dict(grid[0].lidar_items)}
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     storage = f"sqlite:///{(out_dir / STUDY_FILE).resolve()}"
     study = optuna.create_study(study_name=STUDY_NAME, storage=storage, direction="maximize", load_if_exists=True)
@@ -256,7 +261,8 @@ def write_outputs(study: Any, out_dir: Path, settings: Mapping[str, Any], optuna
             f"# controller {settings['controller']}, profile {settings['profile']}, worlds "
             f"{' '.join(settings['worlds'])}, seeds {settings['seeds']}\n"
             f"# use: wallfollow run --controller {settings['controller']} --profile {settings['profile']} "
-            f"--params {yaml_path.name}\n"
+            + (f"--lidar {settings['lidar']['name']} " if "lidar" in settings else "")
+            + f"--params {yaml_path.name}\n"
         )
         yaml_path.write_text(header + yaml.safe_dump(dict(best.params), sort_keys=True), encoding="utf-8")
         files.append(yaml_path)
