@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 
+import numpy as np
 import pytest
 
-from wallfollow.cli import RUN_OUTPUT_FILES, default_run_dir, main, parse_start
+from wallfollow.cli import RUN_OUTPUT_FILES, build_parser, default_run_dir, main, parse_start
 from wallfollow.errors import ConfigError
 
 
@@ -236,3 +238,158 @@ def test_progress_bar_only_after_a_second_and_only_on_a_terminal(monkeypatch, ca
     assert bar.bar is not None
     assert bar.bar.tasks[0].completed == 10.0
     bar.close()
+
+
+# ---------------------------------------------------------------------------- lidars, names, version
+def test_lidars_lists_the_presets(capsys):
+    from wallfollow.sim.lidar_presets import lidar_names
+
+    assert main(["lidars"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert [line.split()[0] for line in lines] == list(lidar_names())
+    assert {"paper", "rplidar-a1", "hokuyo-ust-10lx", "sick-lms111", "sick-lms200"} <= set(lidar_names())
+    assert all(len(line.split(maxsplit=1)) == 2 for line in lines)
+
+
+@pytest.mark.parametrize("lidar", ["sick-lms200", "file"])
+def test_run_lidar_reaches_metrics_profile_settings(lidar, tmp_path):
+    from wallfollow.sim.lidar_presets import lidar_items, load_lidar
+
+    if lidar == "file":
+        path = tmp_path / "lidar.yaml"
+        path.write_text("preset: hokuyo-ust-10lx\nmount_x_m: 0.1\nmount_yaw_deg: 0\nnoise_sigma_m: 0.01\n")
+        lidar = str(path)
+    out = tmp_path / "r"
+    assert main(["run", "--world", "corridor", "--lidar", lidar, "--duration-s", "2", "--seed", "1", "--out", str(out),
+                 "--no-plots", "--no-progress"]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    want = dict(lidar_items(load_lidar(lidar)))
+    assert m["profile_settings"]["lidar"] == want
+    assert m["profile"] == "paper-sim" and m["profile_settings"]["description"].endswith(f"lidar {lidar}")
+    assert m["profile_settings"]["scan_period_s"] == pytest.approx(1.0 / want["rate_hz"])
+    # the default stays the profile's own lidar
+    assert main(["run", "--world", "corridor", "--duration-s", "0.5", "--out", str(tmp_path / "d"), "--no-plots",
+                 "--no-progress"]) == 0
+    default = json.loads((tmp_path / "d" / "metrics.json").read_text())["profile_settings"]["lidar"]
+    assert default == dict(lidar_items(load_lidar("paper")))
+
+
+def test_a_lidar_file_with_a_bad_key_is_one_line(tmp_path, capsys):
+    path = tmp_path / "lidar.yaml"
+    path.write_text("fov_deg: 180\nnum_beams: 181\nrange_max: 8\n")
+    assert main(["run", "--world", "corridor", "--lidar", str(path), "--out", str(tmp_path / "o")]) == 2
+    line = _one_line_error(capsys)
+    assert str(path) in line and "range_max" in line and "range_max_m" in line
+    assert main(["run", "--world", "corridor", "--lidar", "sick", "--out", str(tmp_path / "o")]) == 2
+    line = _one_line_error(capsys)
+    assert "--lidar" in line and "sick-lms200" in line
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("command", ["run", "bench", "stress", "tune"])
+def test_every_simulating_command_takes_lidar(command, capsys):
+    assert main([command, "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--lidar PRESET|FILE.yaml" in text and "(default: the profile's own lidar)" in text
+
+
+def test_bench_and_stress_with_lidar(tmp_path, capsys):
+    out = tmp_path / "b"
+    assert main(["bench", "--worlds", "corridor", "--controllers", "dvw", "--seeds", "1", "--duration-s", "2",
+                 "--lidar", "sick-lms111", "--jobs", "1", "--out", str(out), "--no-progress"]) == 0
+    info = json.loads((out / "run.json").read_text())
+    assert "--lidar sick-lms111" in info["command"] and info["settings"]["lidar"].startswith("sick-lms111")
+    # sick-lms111 models its 12 mm statistical error: the bench keeps a lidar's own noise
+    rows = list(csv.DictReader((out / "results.csv").open()))
+    assert [float(r["range_noise_sigma_m"]) for r in rows] == [0.012]
+    st = tmp_path / "s"
+    assert main(["stress", "--controllers", "dvw", "--world", "corridor", "--fault", "noise", "--levels", "0",
+                 "--seeds", "1", "--duration-s", "2", "--lidar", "sick-lms111", "--jobs", "1", "--out", str(st),
+                 "--no-progress"]) == 0
+    assert "--lidar sick-lms111" in json.loads((st / "run.json").read_text())["command"]
+    episodes = list(csv.DictReader((st / "episodes.csv").open()))
+    assert [float(e["range_noise_sigma_m"]) for e in episodes] == [0.012]  # not paper-robot's 0.02
+    capsys.readouterr()
+    assert main(["stress", "--lidar", "nope", "--out", str(tmp_path / "x"), "--no-progress"]) == 2
+    assert "--lidar" in _one_line_error(capsys)
+
+
+def test_version(capsys):
+    from importlib.metadata import version
+
+    with pytest.raises(SystemExit) as exc:
+        build_parser().parse_args(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"wallfollow {version('wallfollow')}"
+    assert main(["--version"]) == 0
+
+
+@pytest.mark.parametrize(
+    ("argv", "suggestion"),
+    [
+        (["run", "--contoller", "dvw"], "did you mean --controller?"),
+        (["run", "--duratoin-s=3"], "did you mean --duration-s?"),
+        (["bench", "--contollers", "dvw"], "did you mean --controllers?"),
+        (["stress", "--out", "x", "--wrold", "scene1"], "did you mean --world?"),
+        (["rnu"], "did you mean 'run'?"),
+        (["stress", "--out", "x", "--fault", "nosie"], "did you mean 'noise'?"),
+    ],
+)
+def test_did_you_mean(argv, suggestion, capsys):
+    assert main(argv) == 2
+    line = _one_line_error(capsys)
+    assert line.startswith("wallfollow") and ": error: " in line and suggestion in line
+
+
+def test_list_options_are_plural_and_single_ones_singular():
+    """The same thing has the same option name in every subcommand: ``--worlds`` where a
+    list is accepted, ``--world`` where one value is."""
+    import argparse
+
+    seen: dict[str, set[str]] = {}
+    for name, sub in build_parser().commands.items():
+        for action in sub._actions:
+            for option in action.option_strings:
+                stem = option.lstrip("-").rstrip("s")
+                if stem in ("world", "controller", "profile"):
+                    takes_list = action.nargs in ("+", "*")
+                    assert option.endswith("s") == takes_list, (name, option)
+                    seen.setdefault(option, set()).add(name)
+    assert seen["--controllers"] == {"bench", "stress"} and seen["--worlds"] == {"bench", "tune"}
+    assert isinstance(build_parser().commands["stress"], argparse.ArgumentParser)
+
+
+def test_every_option_states_its_default_and_unit():
+    import argparse
+
+    for name, sub in build_parser().commands.items():
+        for action in sub._actions:
+            if not action.option_strings or action.dest == "help" or action.required:
+                continue
+            text = " ".join((action.help or "").split())
+            assert "default" in text, (name, action.option_strings)
+            if action.dest.endswith("_s"):
+                assert "second" in text, (name, action.option_strings)
+            if action.dest.endswith("_m"):
+                assert "metre" in text, (name, action.option_strings)
+            assert action.help != argparse.SUPPRESS
+
+
+def test_show_world_draws_the_start_heading(tmp_path, saved_figures):
+    from matplotlib.patches import FancyArrow
+
+    from wallfollow.sim.world_loader import load_world
+
+    for world in ("scene1", "office"):
+        out = tmp_path / f"{world}.png"
+        assert main(["show-world", world, "--out", str(out)]) == 0
+        ax = saved_figures[out.name].axes[0]
+        [arrow] = [p for p in ax.patches if isinstance(p, FancyArrow)]
+        assert arrow.get_label() == "start heading"
+        x, y, yaw = load_world(world).start
+        xy = arrow.get_xy()
+        tip = xy[np.argmax((xy[:, 0] - x) * math.cos(yaw) + (xy[:, 1] - y) * math.sin(yaw))]
+        length = math.hypot(tip[0] - x, tip[1] - y)
+        assert length >= 0.8
+        assert math.atan2(tip[1] - y, tip[0] - x) == pytest.approx(yaw, abs=1e-6)
+        assert "start heading" in [t.get_text() for t in ax.get_legend().get_texts()]

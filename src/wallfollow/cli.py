@@ -1,12 +1,17 @@
-"""The ``wallfollow`` command line: ``run``, ``worlds``, ``show-world``, ``controllers``,
-``replay`` (and ``bench`` and ``stress``, wired in from ``wallfollow.bench.cli`` and
-``wallfollow.bench.stress``).
+"""The ``wallfollow`` command line: ``run``, ``worlds``, ``lidars``, ``show-world``,
+``controllers``, ``replay`` (and ``bench``, ``stress`` and ``tune``, wired in from
+``wallfollow.bench.cli``, ``wallfollow.bench.stress`` and ``wallfollow.tune.cli``).
 
 ``main(argv=None) -> int`` is the entry point (``[project.scripts]``) and what the tests
 call in-process. Bad input (a missing world file, a YAML with an unknown key, a start
 pose in a wall, an unknown controller or profile, a non-numeric ``--start``, an output
 that exists) prints one line on stderr, ``wallfollow: error: ...``, and returns 2;
-there is no traceback for anything the user can fix.
+there is no traceback for anything the user can fix. A misspelt option, subcommand or
+choice gets the closest valid one suggested ("did you mean --controller?").
+
+The same thing has the same option name in every subcommand: a plural (``--worlds``,
+``--controllers``, ``--profiles``) where the option takes a list, the singular where it
+takes one value; ``--lidar`` in every command that simulates.
 
 Degrees appear only here: ``--start X,Y,YAW`` takes the yaw in degrees.
 """
@@ -14,11 +19,13 @@ Degrees appear only here: ``--start X,Y,YAW`` takes the yaw in degrees.
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import math
+import re
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -44,10 +51,43 @@ _PROGRESS_AFTER_S = 1.0
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse, but a usage error is one line on stderr and exit status 2."""
+    """argparse, but a usage error is one line on stderr and exit status 2, with the
+    closest valid option, subcommand or choice suggested for a misspelt one."""
+
+    #: The subcommand parsers by name (set on the top-level parser by ``build_parser``),
+    #: so that an option misspelt after a subcommand is matched against that
+    #: subcommand's options.
+    commands: Mapping[str, argparse.ArgumentParser] = {}
+
+    def parse_known_args(self, args: Any = None, namespace: Any = None) -> Any:
+        self._argv = [str(a) for a in (sys.argv[1:] if args is None else args)]
+        return super().parse_known_args(args, namespace)
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+        self.exit(2, f"{self.prog}: error: {message}{self._suggestion(message)} (see --help)\n")
+
+    def _command_parser(self) -> argparse.ArgumentParser:
+        for token in getattr(self, "_argv", ()):
+            if token in self.commands:
+                return self.commands[token]
+        return self
+
+    def _suggestion(self, message: str) -> str:
+        unknown = re.match(r"unrecognized arguments: (.*)", message)
+        if unknown:
+            options = list(self._command_parser()._option_string_actions)
+            for token in unknown.group(1).split():
+                if token.startswith("-"):
+                    close = difflib.get_close_matches(token.split("=", 1)[0], options, n=1, cutoff=0.6)
+                    if close:
+                        return f"; did you mean {close[0]}?"
+            return ""
+        choice = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
+        if choice:
+            close = difflib.get_close_matches(choice.group(1), re.findall(r"'([^']*)'", choice.group(2)), n=1)
+            if close:
+                return f"; did you mean '{close[0]}'?"
+        return ""
 
 
 # ---------------------------------------------------------------------------- helpers
@@ -142,6 +182,7 @@ class _Progress:
 
 # ---------------------------------------------------------------------------- run
 def _add_run_parser(sub: Any) -> None:
+    from .bench.options import add_lidar_option
     from .runs.profiles import PROFILES
     from .runs.spec import DEFAULT_DURATION_S
 
@@ -172,6 +213,7 @@ def _add_run_parser(sub: Any) -> None:
                    help="dvw and dvw-plus only: YAML mapping of DVWParams keys (SI units; *_deg keys for angles) "
                         "applied on top of the profile (default: the paper's values)")
     p.add_argument("--profile", default="paper-sim", metavar="NAME", help=f"run profile (default: paper-sim). {profiles}")
+    add_lidar_option(p)
     p.add_argument("--duration-s", type=float, default=DEFAULT_DURATION_S, metavar="S",
                    help=f"simulated time limit, seconds (default: {DEFAULT_DURATION_S:g})")
     p.add_argument("--seed", type=int, default=0, metavar="N",
@@ -207,7 +249,18 @@ _RUN_OPTION_OF_FIELD = {
     "duration_s": "--duration-s",
     "side": "--side",
     "start": "--start",
+    "lidar": "--lidar",
 }
+
+
+def _run_profile(name: str, lidar: str | None) -> Any:
+    """The profile ``name``, with the ``--lidar`` preset or file in place of its lidar."""
+    if lidar is None:
+        return name
+    from .runs.profiles import get_profile, with_lidar
+    from .sim.lidar_presets import load_lidar
+
+    return with_lidar(get_profile(name), load_lidar(lidar), lidar)
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -220,7 +273,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         episode = resolve_episode(
             args.world,
             args.controller,
-            args.profile,
+            _run_profile(args.profile, args.lidar),
             seed=args.seed,
             duration_s=args.duration_s,
             side=args.side,
@@ -340,6 +393,15 @@ def _cmd_worlds(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_lidars(args: argparse.Namespace) -> int:
+    from .sim.lidar_presets import LIDAR_PRESETS
+
+    width = max((len(n) for n in LIDAR_PRESETS), default=0)
+    for name, preset in LIDAR_PRESETS.items():
+        print(f"{name:<{width}}  {preset.description}")
+    return 0
+
+
 def _cmd_controllers(args: argparse.Namespace) -> int:
     from .control.registry import CONTROLLERS
 
@@ -380,7 +442,8 @@ def _add_replay_parser(sub: Any) -> None:
             "Read every sensor_msgs/LaserScan on --topic from a bag (rosbag1 .bag, rosbag2 folder "
             "with SQLite or MCAP storage, .db3 or bare .mcap file; needs the 'replay' extra), run "
             "each scan through the DVW controller open loop, and write replay.csv (stamp_s, v_mps, "
-            "w_radps, mode, n_wall_points, d_m, theta_rad, d_o_m), replay.png and summary.json "
+            "w_radps, mode, n_wall_points, d_m, theta_rad, d_o_m, t_s: seconds since the first scan, "
+            "replay.png's time axis), replay.png and summary.json "
             "into --out. Ranges follow REP 117; see --zero-range for readings of 0 m."
         ),
     )
@@ -469,14 +532,30 @@ def _print_replay_summary(s: dict[str, Any], written: Sequence[Path]) -> None:
 
 
 # ---------------------------------------------------------------------------- main
+def _version() -> str:
+    """The installed distribution's version (the package's own when it is run from a
+    source tree that is not installed)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("wallfollow")
+    except PackageNotFoundError:
+        from . import __version__
+
+        return __version__
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``wallfollow`` argument parser with every subcommand."""
     parser = _Parser(
         prog="wallfollow",
         description="Dynamic-virtual-wall wall following: simulate, plot and benchmark wall-following controllers.",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}",
+                        help="print the installed version of wallfollow and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
+    parser.commands = sub.choices
     _add_run_parser(sub)
     w = sub.add_parser("worlds", help="list the built-in worlds with a line each",
                        description="List the built-in worlds (name and a one-line description).")
@@ -490,6 +569,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--unknown-is-free", action="store_true", help="map_server maps: unknown cells are free (default: unknown is solid)")
     s.add_argument("--force", action="store_true", help="replace an existing output image (default: off: never overwrite)")
     s.set_defaults(func=_cmd_show_world)
+    lid = sub.add_parser("lidars", help="list the lidar presets with a line each",
+                         description="List the lidar presets accepted by --lidar (name and a one-line summary; "
+                                     "datasheet values and sources in docs/lidar.md).")
+    lid.set_defaults(func=_cmd_lidars)
     c = sub.add_parser("controllers", help="list the controllers with a line each",
                        description="List the controller names accepted by --controller.")
     c.set_defaults(func=_cmd_controllers)

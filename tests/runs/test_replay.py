@@ -280,6 +280,28 @@ def test_header_stamp_zero_uses_the_bag_time_and_fixed_rate_reuses_scans(tmp_pat
         replay_bag(bag, control_period_s=0.0)
 
 
+def test_csv_t_s_is_seconds_since_the_first_scan_and_the_plot_uses_it(tmp_path, saved_figures):
+    from wallfollow.runs.plots import plot_replay
+
+    ranges = np.full(181, np.inf)
+    ranges[:90] = 0.8 / np.abs(np.sin(np.radians(np.arange(-90, 0))))
+    epoch_ns = 1_700_000_000_000_000_000  # a live robot's bag: epoch stamps
+    msgs = [("/scan", SCAN_T, epoch_ns + k * 200_000_000,
+             lambda store, t: scan_msg(store, t, -math.pi / 2, math.radians(1), ranges, 0.05, 30)) for k in range(4)]
+    res = replay_bag(write_bag("rosbag1", tmp_path / "epoch", msgs))
+    res.write_csv(tmp_path / "replay.csv")
+    with open(tmp_path / "replay.csv", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    stamps = [float(r["stamp_s"]) for r in rows]
+    assert stamps[0] == pytest.approx(1.7e9)
+    assert [float(r["t_s"]) for r in rows] == [s - stamps[0] for s in stamps]
+    assert [float(r["t_s"]) for r in rows] == pytest.approx([0.0, 0.2, 0.4, 0.6], abs=1e-6)
+    plot_replay(res, tmp_path / "replay.png")
+    ax = saved_figures["replay.png"].axes[0]
+    np.testing.assert_array_equal(ax.get_lines()[0].get_xdata(), res.t_s)
+    assert ax.get_lines()[0].get_xdata()[-1] == pytest.approx(0.6, abs=1e-6)
+
+
 def test_stamp_going_back_is_skipped_at_a_fixed_rate(tmp_path):
     ranges = np.full(181, 3.0)
     stamps = (1_000_000_000, 1_100_000_000, 1_050_000_000, 1_200_000_000)

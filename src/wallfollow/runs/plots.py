@@ -73,17 +73,22 @@ def _draw_world(ax: Any, world: Any) -> None:
 
 
 def _draw_start(ax: Any, start: Any, *, label: str = "start") -> None:
+    """The start pose: a dot, and an arrow along its heading labelled ``LABEL heading``.
+    The arrow is 8 % of the axes' larger span (at least 0.8 m), so that it shows on a
+    40 m map as on a 10 m room."""
     if start is None:
         return
+    from matplotlib.patches import FancyArrow
+
     x, y, yaw = (float(v) for v in start)
     ax.plot([x], [y], marker="o", color="tab:green", markersize=7, zorder=5, label=label, linestyle="none")
-    ax.annotate(
-        "",
-        xy=(x + 0.8 * math.cos(yaw), y + 0.8 * math.sin(yaw)),
-        xytext=(x, y),
-        arrowprops={"arrowstyle": "->", "color": "tab:green", "linewidth": 1.8},
-        zorder=5,
-    )
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    length_m = max(0.8, 0.08 * max(abs(x1 - x0), abs(y1 - y0)))
+    ax.add_patch(FancyArrow(
+        x, y, length_m * math.cos(yaw), length_m * math.sin(yaw), width=0.06 * length_m,
+        head_width=0.3 * length_m, head_length=0.3 * length_m, length_includes_head=True,
+        color="tab:green", zorder=5, label=f"{label} heading",
+    ))  # fmt: skip
 
 
 def virtual_wall_world_xy(
@@ -323,8 +328,7 @@ def plot_replay(result: Any, path: str | Path, *, title: str | None = None) -> P
     ``d_o``; ``theta``; ``N`` with the modes as coloured bands."""
     fig = _figure(8.0, 8.0)
     axes = fig.subplots(4, 1, sharex=True)
-    t = np.asarray(result.stamp_s, dtype=np.float64)
-    t = t - t[0] if t.size else t
+    t = np.asarray(result.t_s, dtype=np.float64)  # replay.csv's t_s column
     ax = axes[0]
     ax.step(t, result.v_mps, where="post", color="tab:blue", linewidth=1.2, label="v (m/s)")
     ax.set_ylabel("v (m/s)")
@@ -361,7 +365,7 @@ def plot_replay(result: Any, path: str | Path, *, title: str | None = None) -> P
 
     handles = [Patch(color=colours.get(m, "tab:cyan"), alpha=0.35, label=m) for m in names]
     ax.legend(handles=handles, loc="upper right", fontsize=8, ncol=max(1, len(handles)))
-    ax.set_xlabel("time since the first scan (s)")
+    ax.set_xlabel("t_s: time since the first scan (s)")
     for a in axes:
         a.grid(True, linewidth=0.3, alpha=0.5)
     path = Path(path)

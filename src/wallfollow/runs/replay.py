@@ -84,7 +84,9 @@ __all__ = [
 #: normalised to the ``/msg/`` form by rosbags; the short form is accepted as well).
 LASER_SCAN_TYPES = ("sensor_msgs/msg/LaserScan", "sensor_msgs/LaserScan")
 
-#: Columns of ``replay.csv``, one row per control step.
+#: Columns of ``replay.csv``, one row per control step: ``stamp_s`` is the scan's stamp
+#: (epoch seconds for a bag from a live robot), ``t_s`` the seconds since the first used
+#: scan, the time axis of ``replay.png``.
 REPLAY_COLUMNS: tuple[str, ...] = (
     "stamp_s",
     "v_mps",
@@ -94,6 +96,7 @@ REPLAY_COLUMNS: tuple[str, ...] = (
     "d_m",
     "theta_rad",
     "d_o_m",
+    "t_s",
 )
 
 #: What a range of exactly 0 m becomes: NaN (``"error"``) or ``+inf`` (``"no-return"``).
@@ -360,10 +363,16 @@ class ReplayResult:
         """``T``, the number of control steps."""
         return int(self.stamp_s.size)
 
+    @property
+    def t_s(self) -> npt.NDArray[np.float64]:
+        """Shape ``(T,)`` seconds since the first step's scan (``replay.png``'s time axis)."""
+        return self.stamp_s - self.stamp_s[0] if self.stamp_s.size else self.stamp_s.copy()
+
     def rows(self) -> Iterator[tuple[Any, ...]]:
         """``replay.csv`` rows in ``REPLAY_COLUMNS`` order."""
         cols = (self.stamp_s.tolist(), self.v_mps.tolist(), self.w_radps.tolist(), self.mode,
-                self.n_wall_points.tolist(), self.d_m.tolist(), self.theta_rad.tolist(), self.d_o_m.tolist())
+                self.n_wall_points.tolist(), self.d_m.tolist(), self.theta_rad.tolist(), self.d_o_m.tolist(),
+                self.t_s.tolist())
         yield from zip(*cols, strict=True)
 
     def write_csv(self, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
