@@ -533,16 +533,13 @@ def _print_replay_summary(s: dict[str, Any], written: Sequence[Path]) -> None:
 
 # ---------------------------------------------------------------------------- main
 def _version() -> str:
-    """The installed distribution's version (the package's own when it is run from a
-    source tree that is not installed)."""
+    """The installed distribution's version, as pip reports it."""
     from importlib.metadata import PackageNotFoundError, version
 
     try:
         return version("wallfollow")
-    except PackageNotFoundError:
-        from . import __version__
-
-        return __version__
+    except PackageNotFoundError:  # a source tree on PYTHONPATH, never installed
+        return "unknown (not installed)"
 
 
 def build_parser() -> argparse.ArgumentParser:
