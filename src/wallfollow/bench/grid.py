@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from .._checks import positive_number
 from ..errors import ConfigError
@@ -41,6 +41,11 @@ class EpisodeSpec:
             metres, overriding the profile's own value; ``None`` keeps the profile's.
         start: the start pose in place of the world's (radians), or ``None``.
         start_text: ``start`` as the user wrote it (``"X,Y,YAWdeg"``), or ``None``.
+        lidar: the ``--lidar`` preset name or file as given, ``""`` for the profile's
+            own lidar.
+        lidar_items: that lidar's ``LidarParams`` fields as ``(name, value)`` pairs
+            (``sim.lidar_presets.lidar_items``), read once where the grid is built, so a
+            worker rebuilds it without the file; empty for the profile's lidar.
     """
 
     index: int
@@ -52,6 +57,8 @@ class EpisodeSpec:
     range_noise_sigma_m: float | None = None
     start: Pose | None = None
     start_text: str | None = None
+    lidar: str = ""
+    lidar_items: tuple[tuple[str, Any], ...] = ()
 
     @property
     def world_label(self) -> str:
@@ -102,8 +109,12 @@ def build_grid(
     *,
     duration_s: float,
     range_noise_sigma_m: float | None = None,
+    lidar: str | None = None,
 ) -> tuple[EpisodeSpec, ...]:
     """Every world x controller x profile x seed episode, in that nesting order.
+
+    ``lidar`` (a preset name or a lidar YAML file) replaces every profile's lidar; it
+    is read here, once, and travels in the specs as plain data.
 
     Names are checked for shape only (non-empty, no duplicates); whether a world loads
     or a controller exists is found out when the episode runs, so one bad entry fails
@@ -114,8 +125,9 @@ def build_grid(
         ConfigError: naming the field (``worlds``, ``controllers``, ``profiles``,
             ``seeds``, ``duration_s``, ``range_noise_sigma_m``) for an empty list, a
             duplicate, a world's start that is not ``X,Y,YAWdeg`` or ``X,Y,YAWrad``, a
-            negative or non-integer seed, a duration that is not a finite
-            number > 0 or a noise sigma that is not a finite number >= 0.
+            negative or non-integer seed, a duration that is not a finite number > 0 or a
+            noise sigma that is not a finite number >= 0; ``field="lidar"`` (or the lidar
+            file's field) for a bad lidar.
     """
     w = _names(worlds, "worlds")
     c = _names(controllers, "controllers")
@@ -140,6 +152,11 @@ def build_grid(
     from ..sim.pose import start_from_text
     from ..sim.world_loader import split_world_start
 
+    lidar_fields: tuple[tuple[str, Any], ...] = ()
+    if lidar is not None:
+        from ..sim.lidar_presets import lidar_items, load_lidar
+
+        lidar_fields = lidar_items(load_lidar(lidar))
     specs: list[EpisodeSpec] = []
     for entry in w:
         world, start_text = split_world_start(entry)
@@ -158,6 +175,8 @@ def build_grid(
                             range_noise_sigma_m=range_noise_sigma_m,
                             start=start,
                             start_text=start_text,
+                            lidar=lidar or "",
+                            lidar_items=lidar_fields,
                         )
                     )
     return tuple(specs)
