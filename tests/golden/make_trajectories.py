@@ -34,7 +34,8 @@ import numpy as np
 from wallfollow.control.dvw import DVWController, DVWParams
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.robot import RobotParams
-from wallfollow.sim.simulation import Simulation, Trace
+from wallfollow.sim.simulation import Simulation
+from wallfollow.sim.trace import Trace
 from wallfollow.sim.world import World
 from wallfollow.sim.world_loader import load_world
 

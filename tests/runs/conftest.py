@@ -33,7 +33,7 @@ def make_trace(
 ) -> Any:
     """A ``Trace`` of ``n`` steps: the robot drives along +x at the given speeds."""
     from wallfollow.sim.pose import Pose
-    from wallfollow.sim.simulation import Trace
+    from wallfollow.sim.trace import Trace
 
     t = np.arange(n) * dt
     speed = _col(v, n)

@@ -28,7 +28,8 @@ from wallfollow.sim.faults import (
 )
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.robot import RobotParams
-from wallfollow.sim.simulation import TRACE_COLUMNS, Simulation
+from wallfollow.sim.simulation import Simulation
+from wallfollow.sim.trace import TRACE_COLUMNS
 from wallfollow.sim.world_loader import load_world
 
 N = 360

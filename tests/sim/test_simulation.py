@@ -16,8 +16,9 @@ from wallfollow.errors import ConfigError
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.pose import Pose
 from wallfollow.sim.robot import CONTACT_TOL_M, RobotParams
-from wallfollow.sim.simulation import TRACE_COLUMNS, Simulation, Trace, world_arrays
+from wallfollow.sim.simulation import Simulation, world_arrays
 from wallfollow.sim.stepper import Stepper, num_steps, scan_index_at
+from wallfollow.sim.trace import TRACE_COLUMNS, Trace
 from wallfollow.sim.world import World
 from wallfollow.sim.world_loader import load_world
 

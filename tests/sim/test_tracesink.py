@@ -10,7 +10,8 @@ from wallfollow.control.dvw import DVWController, DVWParams
 from wallfollow.sim.faults import BeamDropout
 from wallfollow.sim.lidar import Lidar, LidarParams
 from wallfollow.sim.robot import RobotParams
-from wallfollow.sim.simulation import TRACE_COLUMNS, Simulation
+from wallfollow.sim.simulation import Simulation
+from wallfollow.sim.trace import TRACE_COLUMNS
 from wallfollow.sim.tracesink import TraceSink
 from wallfollow.sim.world_loader import load_world
 

@@ -106,7 +106,7 @@ def run_soak(
     """
     from ..runs.episode import run
     from ..runs.spec import resolve_episode
-    from ..sim.simulation import TRACE_COLUMNS
+    from ..sim.trace import TRACE_COLUMNS
     from ..sim.tracesink import TraceSink
 
     episode = resolve_episode(

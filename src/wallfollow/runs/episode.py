@@ -38,7 +38,7 @@ class EpisodeResult:
     """One finished episode.
 
     Attributes:
-        trace: the simulation's per-step record (``wallfollow.sim.simulation.Trace``).
+        trace: the simulation's per-step record (``wallfollow.sim.trace.Trace``).
         metrics: ``compute_metrics(trace)`` plus what was run: ``world``,
             ``world_source``, ``controller``, ``profile``, ``seed``, ``side``,
             ``start`` (``[x_m, y_m, yaw_rad]``), ``duration_limit_s``, ``params`` (the

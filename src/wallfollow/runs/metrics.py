@@ -86,7 +86,7 @@ def _episode_end_s(trace: Any) -> float:
 
 
 def compute_metrics(trace: Any) -> dict[str, Any]:
-    """The episode metrics of ``trace`` (a ``wallfollow.sim.simulation.Trace``).
+    """The episode metrics of ``trace`` (a ``wallfollow.sim.trace.Trace``).
 
     Keys (SI units in the names; see the module docstring for the averaging):
 

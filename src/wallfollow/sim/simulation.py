@@ -71,29 +71,12 @@ from .trace import (
     END_DURATION,
     END_LAP,
     END_REASONS,
-    FLOAT_COLUMNS,
-    INT_COLUMNS,
     TRACE_COLUMNS,
     Trace,
     trace_from_columns,
 )
 
-__all__ = [
-    "END_COLLISION",
-    "END_DURATION",
-    "END_LAP",
-    "END_REASONS",
-    "FLOAT_COLUMNS",
-    "INT_COLUMNS",
-    "TRACE_COLUMNS",
-    "ControllerLike",
-    "Simulation",
-    "Trace",
-    "resolve_side",
-    "trace_from_columns",
-    "validate_start",
-    "world_arrays",
-]
+__all__ = ["ControllerLike", "Simulation", "resolve_side", "validate_start", "world_arrays"]
 
 
 class ControllerLike(Protocol):
