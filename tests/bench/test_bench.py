@@ -137,6 +137,7 @@ def test_bench_noise() -> None:
     robot = resolve_spec(spec("paper-robot", 0.05)).profile
     assert robot.lidar.noise_sigma_m == 0.05 and robot.name == "paper-robot"
     assert resolve_spec(spec("paper-robot", None)).profile.description == get_profile("paper-robot").description
+    assert resolve_spec(spec("paper-sim", None)).profile.description.endswith("; range noise sigma 0.01 m (bench)")
 
 
 # ------------------------------------------------------------------------- the CLI

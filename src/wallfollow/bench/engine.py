@@ -180,6 +180,7 @@ def resolve_spec(spec: EpisodeSpec, **extra: Any) -> Any:
         duration_s=spec.duration_s,
         start=spec.start,
         range_noise_sigma_m=bench_noise_sigma_m(spec),
+        range_noise_set_by="bench",
         **extra,
     )
 

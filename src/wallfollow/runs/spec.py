@@ -147,7 +147,7 @@ def _duration(duration_s: Any, dt_s: float) -> float:
     return value
 
 
-def _with_noise(profile: Profile, sigma: Any) -> Profile:
+def _with_noise(profile: Profile, sigma: Any, set_by: str) -> Profile:
     if sigma is None:
         return profile
     value = real_number(sigma, "range_noise_sigma_m")
@@ -156,7 +156,8 @@ def _with_noise(profile: Profile, sigma: Any) -> Profile:
     if value == float(profile.lidar.noise_sigma_m):
         return profile
     lidar = dataclasses.replace(profile.lidar, noise_sigma_m=value)
-    return dataclasses.replace(profile, lidar=lidar, description=f"{profile.description}; range noise sigma {value:g} m")
+    note = f" ({set_by})" if set_by else ""
+    return dataclasses.replace(profile, lidar=lidar, description=f"{profile.description}; range noise sigma {value:g} m{note}")
 
 
 def _side(side: Any, params: Any, world: Any) -> str:
@@ -238,6 +239,7 @@ def resolve_episode(
     params_source: str | None = None,
     strategies: Any = None,
     range_noise_sigma_m: float | None = None,
+    range_noise_set_by: str = "",
     faults: Any = (),
     unknown_is_free: bool = False,
     stop_at_lap: bool = True,
@@ -261,6 +263,8 @@ def resolve_episode(
         strategies: ``dvw-plus``: a ``Strategies`` or its mapping form.
         range_noise_sigma_m: the lidar's Gaussian range noise, metres (>= 0), in place
             of the profile's; ``None`` keeps it.
+        range_noise_set_by: who chose that noise (``"bench"``), named in brackets in
+            the profile's description so a result says where its noise came from.
         faults: ``wallfollow.sim.faults.Fault`` objects.
         unknown_is_free: map_server maps given by path: unknown cells are free.
         stop_at_lap, stop_on_collision: what ends the episode early.
@@ -275,7 +279,7 @@ def resolve_episode(
     from ..sim.world import World
     from ..sim.world_loader import load_world
 
-    prof = _with_noise(get_profile(profile), range_noise_sigma_m)
+    prof = _with_noise(get_profile(profile), range_noise_sigma_m, range_noise_set_by)
     run_seed = _seed(seed)
     duration = _duration(duration_s, prof.dt_s)
     name = _check_controller(controller, params, strategies)
