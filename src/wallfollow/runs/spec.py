@@ -84,7 +84,6 @@ class Episode:
         duration_s: the time limit, seconds (at least one control step).
         stop_at_lap: the first completed lap ends the episode.
         stop_on_collision: the first contact ends the episode.
-        d_wall_m: the wall distance the errors are measured against, metres.
     """
 
     world: Any
@@ -99,7 +98,12 @@ class Episode:
     duration_s: float
     stop_at_lap: bool
     stop_on_collision: bool
-    d_wall_m: float
+
+    @property
+    def d_wall_m(self) -> float:
+        """The wall distance the errors are measured against, metres: the controller's
+        ``d_wall_m`` where it reads ``DVWParams``, else the paper's ``d_w``."""
+        return float(self.dvw_params.d_wall_m) if self.dvw_params is not None else DEFAULT_D_WALL_M
 
     @property
     def compiles(self) -> bool:
@@ -110,11 +114,6 @@ class Episode:
     def rng(self) -> np.random.Generator:
         """A fresh generator for this episode (``np.random.default_rng(seed)``)."""
         return np.random.default_rng(self.seed)
-
-    def replace(self, **changes: Any) -> Episode:
-        """A copy with some fields changed; the caller keeps them valid (e.g. a
-        shorter ``duration_s`` for a warm-up run)."""
-        return dataclasses.replace(self, **changes)
 
 
 def read_params_file(path: str | Path) -> dict[str, Any]:
@@ -299,7 +298,6 @@ def resolve_episode(
         raise ConfigError(f"world {world.name!r} has no start pose; give one", field="start")
     segments, circles = world_arrays(world)
     pose = validate_start(world, start, prof.robot.body_radius_m, segments, circles)
-    d_wall = float(dvw_params.d_wall_m) if dvw_params is not None else DEFAULT_D_WALL_M
     return Episode(
         world=world,
         start=pose,
@@ -313,5 +311,4 @@ def resolve_episode(
         duration_s=duration,
         stop_at_lap=bool(stop_at_lap),
         stop_on_collision=bool(stop_on_collision),
-        d_wall_m=d_wall,
     )
