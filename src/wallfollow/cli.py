@@ -282,11 +282,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
             unknown_is_free=args.unknown_is_free,
         )
     except ConfigError as err:
-        options = {**_RUN_OPTION_OF_FIELD, "start": start_option}
-        option = options.get(err.field or "") if err.source is None else None
-        if option is None:
+        if err.source is not None:
             raise
-        raise ConfigError(err.message, field=option) from None
+        raise err.renamed({**_RUN_OPTION_OF_FIELD, "start": start_option}) from None
     profile = episode.profile
     record = Path(args.record) if args.record else None
     if record is not None:

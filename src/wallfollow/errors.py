@@ -7,6 +7,8 @@ or a ``ScanError``. Both subclass ``ValueError`` so callers that already catch
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 __all__ = ["ConfigError", "ScanError", "WallfollowError"]
 
 
@@ -28,6 +30,14 @@ class ConfigError(WallfollowError, ValueError):
         self.message = message
         parts = [p for p in (source, field) if p]
         super().__init__(": ".join([*parts, message]))
+
+    def renamed(self, names: Mapping[str, str]) -> ConfigError:
+        """This error with its field spelled as the caller's edge spells it (a command
+        line option, a constructor argument): a new error when ``names`` maps the field,
+        else this one."""
+        if self.field not in names:
+            return self
+        return ConfigError(self.message, source=self.source, field=names[self.field])
 
 
 class ScanError(WallfollowError, ValueError):

@@ -136,7 +136,7 @@ def fail(err: ConfigError | str, option_of_field: Mapping[str, str] = OPTION_OF_
     A ``ConfigError`` whose field is a key of ``option_of_field`` names the option
     instead.
     """
-    if isinstance(err, ConfigError) and err.field in option_of_field:
-        err = ConfigError(err.message, source=err.source, field=option_of_field[err.field])
+    if isinstance(err, ConfigError):
+        err = err.renamed(option_of_field)
     print(f"wallfollow: error: {' '.join(str(err).split())}", file=sys.stderr)
     return 2

@@ -253,9 +253,7 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
             pose = env_start(start) if start is not None else None
             episode = resolve_episode(world, None, profile, side=side, start=pose, duration_s=time_limit_s)
         except ConfigError as err:
-            if err.field != "duration_s":
-                raise
-            raise ConfigError(err.message, source=err.source, field="time_limit_s") from None
+            raise err.renamed({"duration_s": "time_limit_s"}) from None
         self.episode = episode
         self.render_mode = render_mode
         self.profile = episode.profile

@@ -161,6 +161,7 @@ def _with_noise(profile: Profile, sigma: Any, set_by: str) -> Profile:
 
 def _side(side: Any, params: Any, world: Any) -> str:
     from ..control.dvw import DVWParams
+    from ..sim.simulation import resolve_side
 
     if side is not None:
         check_side(side)
@@ -170,9 +171,7 @@ def _side(side: Any, params: Any, world: Any) -> str:
         if side is not None and side != params.side:
             raise ConfigError(f"side {side!r} disagrees with the params' side {params.side!r}", field="side")
         side = params.side
-    if side is None:
-        side = getattr(world, "side", None) or "right"
-    return check_side(side)
+    return resolve_side(side, world)
 
 
 def _check_controller(name: Any, params: Any, strategies: Any) -> str | None:

@@ -125,9 +125,9 @@ def run_tune_command(args: argparse.Namespace) -> int:
                 sampler_seed=args.sampler_seed, on_trial=report, lidar=args.lidar,
             )  # fmt: skip
     except ConfigError as err:
-        if err.field == "lidar" and err.source is None:
-            raise ConfigError(err.message, field="--lidar") from None
-        raise
+        if err.source is not None:
+            raise
+        raise err.renamed({"lidar": "--lidar"}) from None
     except KeyboardInterrupt:
         print(f"wallfollow tune: interrupted; finished trials are kept in {out / 'study.db'}, run again to resume",
               file=sys.stderr)  # fmt: skip
