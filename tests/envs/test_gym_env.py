@@ -100,8 +100,8 @@ def test_dvw_in_the_env_is_the_simulators_episode_bit_for_bit(profile):
                        side="right").run(duration)
     env = WallFollowEnv(world, prof, side="right", time_limit_s=duration)
     policy = DVWController(prof.dvw_params("right"))
-    env.reset(seed=seed)
-    poses = [(env._x, env._y, env._yaw)]
+    _, info = env.reset(seed=seed)
+    poses = [info["pose"]]
     v_cmd = []
     while True:
         cmd = policy.compute_command(env.last_scan)

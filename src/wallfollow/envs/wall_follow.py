@@ -339,15 +339,17 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
         return {"scan": ranges, "wall": np.clip(np.array(state, dtype=np.float32), -1e6, 1e6)}
 
     def _info(self, progress_m: float = 0.0) -> dict[str, Any]:
+        st = self._stepper
+        x, y, yaw = st.pose
         return {
-            "t_s": self._k * self.dt_s,
-            "pose": (self._x, self._y, self._yaw),
-            "s_m": self._s,
-            "true_wall_dist_m": self._true_d,
-            "clearance_m": self._clear,
+            "t_s": st.t_s,
+            "pose": (x, y, yaw),
+            "s_m": st.s_m,
+            "true_wall_dist_m": st.true_wall_dist_m,
+            "clearance_m": st.clearance_m,
             "progress_m": progress_m,
-            "collisions": self._collisions,
-            "lap_time_s": self._lap_time,
+            "collisions": len(st.collisions),
+            "lap_time_s": st.lap_time_s,
             "end_reason": self._end,
         }
 
@@ -360,14 +362,7 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
             start = self._validate_start(
                 self.world, env_start(options["start"]), self.robot.body_radius_m, self._segments, self._circles
             )
-        stepper = self._stepper
-        stepper.reset(start, self.np_random)
-        self._x, self._y, self._yaw = start
-        self._s = 0.0
-        self._k = 0
-        self._true_d, self._clear = stepper.true_wall_dist_m, stepper.clearance_m
-        self._collisions = 0
-        self._lap_time: float | None = None
+        self._stepper.reset(start, self.np_random)
         self._end: str | None = None
         if self._fitter is not None:
             self._fitter.reset()
@@ -387,18 +382,14 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
         v_cmd, w_cmd = (float(c) for c in np.clip(a, low, high))
         dt = self.dt_s
         stepper = self._stepper
-        x0, y0, yaw0 = self._x, self._y, self._yaw
+        x0, y0, yaw0 = stepper.pose
         tx, ty, _ = side_wall_tangent(x0, y0, yaw0, self._sign, self._segments, self._circles)
-        true_d = self._true_d
+        true_d = stepper.true_wall_dist_m
         r = stepper.step(v_cmd, w_cmd)
         blocked, new_hit, lap_done = r.blocked, r.new_collision, r.lap_completed
-        self._collisions += int(new_hit)
-        self._lap_time = r.lap_time_s
-        (self._x, self._y, self._yaw), self._s, self._k = r.pose, r.s_m, stepper.k
-        self._true_d, self._clear = r.true_wall_dist_m, r.clearance_m
-        x1, y1 = self._x, self._y
+        x1, y1, _ = r.pose
         terminated = blocked or lap_done
-        truncated = not terminated and self._k >= self.max_steps
+        truncated = not terminated and stepper.k >= self.max_steps
         if r.scan_due and not (terminated or truncated):
             self._scan = self.lidar.scan(self.world, r.scan_pose, self.np_random, stamp_s=r.scan_stamp_s)
 
@@ -451,18 +442,19 @@ def _rasterise(env: WallFollowEnv, size: int) -> npt.NDArray[np.uint8]:
     scan = env.last_scan
     if scan is None:  # before the first reset: the world only
         return img
+    pose = env._stepper.pose
     ok = scan.valid_mask()
     if ok.any():
-        o = env.lidar.sensor_pose((env._x, env._y, env._yaw))
+        o = env.lidar.sensor_pose(pose)
         ang = scan.angles_rad()[ok] + o.yaw
         rr = scan.ranges_m[ok]
         r, c = px(o.x + rr * np.cos(ang), o.y + rr * np.sin(ang))
         img[r, c] = (40, 90, 220)
     rad_px = env.robot.body_radius_m * scale
     rows, cols = np.mgrid[0:size, 0:size]
-    col0 = (env._x - cx) * scale + 0.5 * (size - 1)
-    row0 = 0.5 * (size - 1) - (env._y - cy) * scale
+    col0 = (pose.x - cx) * scale + 0.5 * (size - 1)
+    row0 = 0.5 * (size - 1) - (pose.y - cy) * scale
     img[(rows - row0) ** 2 + (cols - col0) ** 2 <= max(rad_px, 2.0) ** 2] = (240, 150, 40)
     h = 2.0 * env.robot.body_radius_m
-    line(env._x, env._y, env._x + h * math.cos(env._yaw), env._y + h * math.sin(env._yaw), (210, 30, 30))
+    line(pose.x, pose.y, pose.x + h * math.cos(pose.yaw), pose.y + h * math.sin(pose.yaw), (210, 30, 30))
     return img
