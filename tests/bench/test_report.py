@@ -38,7 +38,10 @@ def _metrics(speed: float, err: float, lap: float | None, collisions: int = 0, s
         "collisions": collisions,
         "mean_speed_mps": speed,
         "mean_abs_wall_error_m": err,
+        "median_abs_wall_error_m": 0.5 * err,
         "max_wall_error_m": 2.0 * err,
+        "min_clearance_m": 0.35 - err,
+        "max_abs_yaw_rate_radps": 10.0 * err,
         "distance_travelled_m": 10.0 * speed,
         "mode_fractions": {"follow": 0.75, "stop-turn": 0.25},
         "world": "ignored: the spec's world is written",
@@ -113,6 +116,9 @@ def test_summary_statistics(records: list[EpisodeRecord]) -> None:
     assert dvw.mean_speed_mps.mean == pytest.approx(0.9)
     assert dvw.mean_speed_mps.std == pytest.approx(0.1)
     assert dvw.max_wall_error_m.mean == pytest.approx(0.4)
+    assert dvw.median_abs_wall_error_m.mean == pytest.approx(0.1)
+    # The closest approach and the fastest turn of any seed, not their means.
+    assert dvw.min_clearance_m == pytest.approx(0.05) and dvw.max_abs_yaw_rate_radps == pytest.approx(3.0)
     assert dvw.laps == 2 and dvw.lap_time_s.mean == pytest.approx(40.5)  # completed laps only
     assert dvw.collided == 1 and dvw.collisions.mean == pytest.approx(1 / 3)
     assert dvw.stuck == 1 and rows[1].stuck == 0
@@ -131,8 +137,14 @@ def test_summary_markdown(records: list[EpisodeRecord]) -> None:
     assert "## w\\|1" in md  # a pipe in a world path cannot break the table
     lines = md.splitlines()
     head = lines.index("## w2")
-    assert lines[head + 2].startswith("| controller | episodes | mean speed [m/s] | mean wall error [m] |")
-    assert lines[head + 4].startswith("| dvw | 3/3 | 0.900 ± 0.100 | 0.200 ± 0.100 | 0.400 ± 0.200 | 0.3 ± 0.6 (1/3) | 1/3 | 2/3 (67%) | 40.5 ± 0.7 | 9.0 ± 1.0 |")
+    assert lines[head + 2].startswith(
+        "| controller | episodes | mean speed [m/s] | mean wall error [m] | median wall error [m] | max wall error [m]"
+        " | min clearance [m] | max abs w [rad/s] |"
+    )
+    assert lines[head + 4].startswith(
+        "| dvw | 3/3 | 0.900 ± 0.100 | 0.200 ± 0.100 | 0.100 ± 0.050 | 0.400 ± 0.200 | 0.050 | 3.00"
+        " | 0.3 ± 0.6 (1/3) | 1/3 | 2/3 (67%) | 40.5 ± 0.7 | 9.0 ± 1.0 |"
+    )
     assert lines[head + 5].startswith("| fsm | 2/3 (1 failed) | 0.600 ± 0.141 |")
     assert "- w2 / fsm / paper-sim / seed 1: RuntimeError: controller blew up on two lines" in md
     assert "profile |" not in md  # one profile: no profile column

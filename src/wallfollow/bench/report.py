@@ -174,8 +174,12 @@ class SummaryRow:
     Attributes:
         world, controller, profile: the group.
         episodes: episodes in the grid for this group; ``failed``: how many failed.
-        mean_speed_mps, mean_abs_wall_error_m, max_wall_error_m, collisions: over the
-            episodes that ran.
+        mean_speed_mps, mean_abs_wall_error_m, median_abs_wall_error_m,
+            max_wall_error_m, collisions: over the episodes that ran (each episode's
+            own mean, median, maximum or count).
+        min_clearance_m: the smallest clearance of any episode that ran, metres (NaN
+            when none has one): the closest the body came to anything.
+        max_abs_yaw_rate_radps: the largest driven |w| of any episode that ran.
         collided: episodes with at least one collision.
         stuck: episodes that ended ``"stuck"`` (too little path over the window of
             ``sim.progress``).
@@ -191,7 +195,10 @@ class SummaryRow:
     failed: int
     mean_speed_mps: Stat
     mean_abs_wall_error_m: Stat
+    median_abs_wall_error_m: Stat
     max_wall_error_m: Stat
+    min_clearance_m: float
+    max_abs_yaw_rate_radps: float
     collisions: Stat
     collided: int
     stuck: int
@@ -203,6 +210,16 @@ class SummaryRow:
     def ran(self) -> int:
         """Episodes that ran to their end."""
         return self.episodes - self.failed
+
+
+def _extreme(pick: Any, values: Iterable[Any]) -> float:
+    """``pick`` (``min`` or ``max``) of the finite numbers in ``values``; NaN for none."""
+    finite = [float(v) for v in values if v is not None and math.isfinite(float(v))]
+    return float(pick(finite)) if finite else math.nan
+
+
+def _number(value: float, digits: int) -> str:
+    return "-" if math.isnan(value) else f"{value:.{digits}f}"
 
 
 #: The ``world`` of the pooled rows (``summarize(..., pooled=True)``).
@@ -232,7 +249,10 @@ def summarize(records: Iterable[EpisodeRecord], *, pooled: bool = False) -> list
                 failed=len(recs) - len(ok),
                 mean_speed_mps=Stat.of(m.get("mean_speed_mps") for m in ok),
                 mean_abs_wall_error_m=Stat.of(m.get("mean_abs_wall_error_m") for m in ok),
+                median_abs_wall_error_m=Stat.of(m.get("median_abs_wall_error_m") for m in ok),
                 max_wall_error_m=Stat.of(m.get("max_wall_error_m") for m in ok),
+                min_clearance_m=_extreme(min, (m.get("min_clearance_m") for m in ok)),
+                max_abs_yaw_rate_radps=_extreme(max, (m.get("max_abs_yaw_rate_radps") for m in ok)),
                 collisions=Stat.of(m.get("collisions") for m in ok),
                 collided=sum(1 for m in ok if (m.get("collisions") or 0) > 0),
                 stuck=sum(1 for m in ok if m.get("end_reason") == "stuck"),
@@ -253,7 +273,10 @@ def _columns(with_profile: bool) -> list[tuple[str, Any]]:
         ("episodes", lambda r: f"{r.ran}/{r.episodes}" + (f" ({r.failed} failed)" if r.failed else "")),
         ("mean speed [m/s]", lambda r: r.mean_speed_mps.text(3)),
         ("mean wall error [m]", lambda r: r.mean_abs_wall_error_m.text(3)),
+        ("median wall error [m]", lambda r: r.median_abs_wall_error_m.text(3)),
         ("max wall error [m]", lambda r: r.max_wall_error_m.text(3)),
+        ("min clearance [m]", lambda r: _number(r.min_clearance_m, 3)),
+        ("max abs w [rad/s]", lambda r: _number(r.max_abs_yaw_rate_radps, 2)),
         ("collisions", lambda r: "-" if r.ran == 0 else f"{r.collisions.text(1)} ({r.collided}/{r.ran})"),
         ("stuck", lambda r: "-" if r.ran == 0 else f"{r.stuck}/{r.ran}"),
         ("laps", lambda r: "-" if r.ran == 0 else f"{r.laps}/{r.ran} ({100.0 * r.laps / r.ran:.0f}%)"),
