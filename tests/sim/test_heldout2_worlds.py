@@ -1,0 +1,81 @@
+"""The second frozen held-out set, benchmarks/heldout2 (the blind check once the first set
+has been looked at): the worlds load, their starts are free and next to the followed wall,
+their names are new, and their files stay byte-identical (no controller is run)."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from pathlib import Path
+
+import pytest
+
+from wallfollow.side import side_sign
+from wallfollow.sim.geometry import min_distance_to_walls
+from wallfollow.sim.robot import side_wall_distance
+from wallfollow.sim.simulation import validate_start
+from wallfollow.sim.world_loader import list_worlds, load_world
+
+BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
+HELDOUT2 = BENCHMARKS / "heldout2"
+D_WALL_M = 0.8  # the paper's d_w: every start is this far from the followed wall
+BODY_RADIUS_M = 0.2
+
+# SHA-256 of every world file as frozen: a held-out world that changes is no longer held out.
+FROZEN = {
+    "curved_gallery.yaml": "a2b027554acfc8b516acf38f3534ec11581814033e7d9b8343286eb2fb743ee7",
+    "hospital_ward.yaml": "42ed35f9a8f62e9ebc9de67c3048438ade06cab214f1609d2445fec53b964dd1",
+    "lab_benches.yaml": "d41399ea7df925473d727ad3aec875d171e67026df6cd1a4e7a3bc8cad57e91a",
+    "octagon_hall.yaml": "ea63eed710a34472c91029863bc540ae1ae5c9f14f49c1ed0e58152a46f58fd5",
+    "parking_garage.yaml": "57e84897f285d7ffdc0348796bc5184ec67a7242d2aff64d1e47af3f2010bd80",
+    "retail_store.yaml": "e82d2bf673f22cb39eb975aa280aaea90a82ff3b6b8ec8dfc2476095e443b9d8",
+    "school_corridor.yaml": "ddf325123b702645fe2d537c95fc559fff5c416d2a6f0d59a59ccd8eddb6f02a",
+    "service_corridor.yaml": "de39e91cbde5a535de898a735ecab7d44f018457e4340fcaf3eea969168b4dd6",
+}
+
+
+def test_the_set_is_the_frozen_one() -> None:
+    files = sorted(p.name for p in HELDOUT2.glob("*.yaml"))
+    assert files == sorted(FROZEN)
+    assert len(files) >= 6
+    for name in files:
+        digest = hashlib.sha256((HELDOUT2 / name).read_bytes()).hexdigest()
+        assert digest == FROZEN[name], f"{name} changed after it was frozen"
+
+
+def test_readme_lists_every_world() -> None:
+    readme = (HELDOUT2 / "README.md").read_text(encoding="utf-8")
+    for name in FROZEN:
+        assert f"`{name}`" in readme, name
+
+
+def test_no_world_shares_a_name_with_the_first_set_or_a_builtin() -> None:
+    names = {name.removesuffix(".yaml") for name in FROZEN}
+    first = {p.stem for p in (BENCHMARKS / "heldout").glob("*.yaml")}
+    builtin = {name for name, _ in list_worlds()}
+    assert first and builtin
+    assert not names & (first | builtin)
+
+
+@pytest.mark.parametrize("name", sorted(FROZEN))
+def test_loads_with_a_free_start_next_to_the_followed_wall(name: str) -> None:
+    w = load_world(HELDOUT2 / name)
+    assert w.name == name.removesuffix(".yaml")
+    assert w.description and w.start is not None and w.side in ("right", "left")
+    # free for the robot's body, as the simulator requires
+    start = validate_start(w, None, BODY_RADIUS_M, w.segments, w.circles)
+    # nothing is nearer than the followed wall (a curved wall's chords pass within 3 mm)
+    assert min_distance_to_walls(start.x, start.y, w.segments, w.circles) >= D_WALL_M - 1e-3
+    # d_w from the wall on the followed side, here and 0.4 m ahead and behind: the
+    # heading runs along that wall
+    sign = side_sign(w.side)
+    for ahead_m in (-0.4, 0.0, 0.4):
+        x = start.x + ahead_m * math.cos(start.yaw)
+        y = start.y + ahead_m * math.sin(start.yaw)
+        d = side_wall_distance(x, y, start.yaw, sign, w.segments, w.circles)
+        assert d == pytest.approx(D_WALL_M, abs=0.01), (name, ahead_m)
+
+
+def test_two_worlds_follow_the_left_wall() -> None:
+    sides = [load_world(HELDOUT2 / name).side for name in sorted(FROZEN)]
+    assert sides.count("left") == 2 and sides.count("right") == len(FROZEN) - 2
