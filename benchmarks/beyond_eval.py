@@ -7,12 +7,15 @@ with the bench's range noise, through the bench's process pool. Prints, per prof
 the table pooled over every held-out world, one table per held-out set, the per-world
 table and the bar dvw-plus has to clear, and writes every episode's metrics as JSON.
 
-    python benchmarks/beyond_eval.py --tuned docs/tuned [--heldout benchmarks/heldout] \
+    python benchmarks/beyond_eval.py --tuned docs/tuned [--heldout benchmarks/heldout ...] \
         [--seeds 3] [--jobs 2] [--json out.json]
 
 Two held-out sets: ``test``, the test worlds of docs/beyond.md's split, and ``frozen``,
 every ``*.yaml`` world in ``--heldout DIR`` (benchmarks/heldout, frozen before dvw-plus
 was redesigned); ``--heldout ''`` leaves the second set out.
+``--heldout DIR`` may be given more than once (``--heldout benchmarks/heldout --heldout
+benchmarks/heldout2``): each folder is then its own set, ``frozen:NAME`` after the
+folder's name, with its own table, and the pooled table and the bar cover every set.
 ``--tuned DIR`` reads ``DIR/<controller>-<profile>.yaml`` (``docs/tuned``) or
 ``DIR/tune-<controller>-<profile>/best_params.yaml`` (``wallfollow tune --out`` folders).
 """
@@ -56,15 +59,25 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--duration-s", type=float, default=600.0)
-    ap.add_argument("--heldout", default="benchmarks/heldout")
+    ap.add_argument("--heldout", action="append", default=None, metavar="DIR")
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
     sets: dict[str, tuple[str, ...]] = {"test": TEST}
-    if args.heldout:
-        frozen = tuple(str(p) for p in sorted(Path(args.heldout).glob("*.yaml")))
+    dirs = args.heldout if args.heldout is not None else ["benchmarks/heldout"]
+    if "" in dirs and len(dirs) > 1:
+        ap.error("--heldout '' leaves the frozen sets out; it cannot be given with a folder")
+    dirs = [d for d in dirs if d]
+    if len({Path(d).resolve() for d in dirs}) < len(dirs):
+        ap.error(f"--heldout: a folder is given twice: {' '.join(dirs)}")
+    # one folder keeps the set's plain name; several are told apart by their folder names
+    keys = ["frozen"] if len(dirs) == 1 else [f"frozen:{Path(d).name}" for d in dirs]
+    if len(set(keys)) < len(keys):
+        keys = [f"frozen:{d}" for d in dirs]
+    for key, d in zip(keys, dirs, strict=True):
+        frozen = tuple(str(p) for p in sorted(Path(d).glob("*.yaml")))
         if not frozen:
-            ap.error(f"--heldout {args.heldout}: no *.yaml world in it")
-        sets["frozen"] = frozen
+            ap.error(f"--heldout {d}: no *.yaml world in it")
+        sets[key] = frozen
     worlds = tuple(w for ws in sets.values() for w in ws)
     rows: list[tuple[str, str, dict[str, Any] | None]] = [
         ("dvw (paper)", "dvw", None), ("dvw tuned", "dvw", {}), ("dvw-plus", "dvw-plus", None),
