@@ -16,12 +16,14 @@ from wallfollow.cli import main
 from wallfollow.errors import ConfigError
 from wallfollow.runs.profiles import get_profile
 from wallfollow.tune import run_tune
+from wallfollow.tune.study import SEARCH_SPACES
 from wallfollow.tune.trial import (
     ERROR_BOUND_M,
     FAIL_SCORE,
     TrialSpec,
     episode_score,
     run_trial_spec,
+    split_trial_params,
     trial_value,
 )
 
@@ -58,6 +60,54 @@ def test_trial_runner_applies_the_params(controller: str, key: str, value: float
     assert base.metrics["mean_speed_mps"] != slow.metrics["mean_speed_mps"]
     assert slow.metrics["params"][key] == value
     assert base.sim_path == ("fast" if controller == "dvw" else "plain")
+
+
+def test_dvw_plus_searches_what_its_preset_reads() -> None:
+    from wallfollow.control.strategies import DVW_PLUS
+
+    space = SEARCH_SPACES["dvw-plus"]
+    # eq. (12)'s gains act only through PaperPD, which the preset does not compose.
+    assert not {"kp_theta", "kd_theta", "kp_d", "kd_d"} & set(space)
+    preset = DVW_PLUS.to_dict()
+    strategy_keys = [k for k in space if "." in k]
+    assert {k.split(".")[0] for k in strategy_keys} >= {"measure", "steer", "speed"}
+    for key in strategy_keys:
+        point, name = key.split(".")
+        assert name in preset[point], key
+    # Every point of the space is a valid preset: its bounds pass the strategies' checks.
+    for corner in ("low", "high"):
+        values = {k: getattr(p, corner) for k, p in space.items()}
+        items, strategies_json = split_trial_params("dvw-plus", values)
+        assert dict(items) == {k: v for k, v in values.items() if "." not in k}
+        assert strategies_json
+
+
+def test_split_trial_params_sets_the_preset_strategy_fields() -> None:
+    import json
+
+    from wallfollow.control.strategies import DVW_PLUS, Strategies
+
+    items, strategies_json = split_trial_params("dvw-plus", {"fit_range_m": 3.0, "steer.k_d_per_m2": 4.0})
+    assert items == (("fit_range_m", 3.0),)
+    got = Strategies.from_dict(json.loads(strategies_json))
+    assert got.steer.k_d_per_m2 == 4.0 and got.steer.k_theta_per_s == DVW_PLUS.steer.k_theta_per_s
+    assert got.replace(steer=DVW_PLUS.steer) == DVW_PLUS
+    assert split_trial_params("dvw", {"kp_d": 0.5}) == ((("kp_d", 0.5),), "")
+    with pytest.raises(ConfigError) as e:
+        split_trial_params("dvw-plus", {"steer.nope": 1.0})
+    assert e.value.field == "steer.nope"
+    with pytest.raises(ConfigError) as e:
+        split_trial_params("dvw-plus", {"nowhere.k": 1.0})
+    assert e.value.field == "nowhere.k"
+
+
+def test_a_strategy_key_reaches_the_dvw_plus_trial() -> None:
+    spec = {**_SPEC.__dict__, "controller": "dvw-plus"}
+    base = run_trial_spec(TrialSpec(**spec))
+    items, strategies_json = split_trial_params("dvw-plus", {"speed.lat_accel_mps2": 0.5})
+    slow = run_trial_spec(TrialSpec(**spec, params_items=items, strategies_json=strategies_json))
+    assert base.ok and slow.ok, (base.error, slow.error)
+    assert slow.metrics["mean_speed_mps"] < base.metrics["mean_speed_mps"]
 
 
 def test_tune_writes_outputs_and_resumes(tmp_path: Path) -> None:
@@ -98,6 +148,13 @@ def test_an_interrupted_trial_is_not_counted(tmp_path: Path) -> None:
         run_tune(worlds=["pillar"], profile="paper-sim", controller="dvw-plus", trials=3, out=out, on_trial=interrupt)
     r = run_tune(worlds=["pillar"], profile="paper-sim", controller="dvw-plus", trials=2, out=out)
     assert r.n_complete == 2 and r.n_run_now == 1  # trial 1 was lost, trial 2 replaced it
+    # dvw-plus's best: DVWParams keys for --params, its strategy numbers beside them.
+    from wallfollow.control.strategies import Strategies
+    from wallfollow.runs.spec import read_params_file
+
+    assert set(read_params_file(out / "best_params.yaml")) == {"fit_range_m", "front_clip_m"}
+    best = Strategies.from_dict(read_params_file(out / "best_strategies.yaml"))
+    assert best.steer.k_d_per_m2 == pytest.approx(r.best_params["steer.k_d_per_m2"])
     states = [row["state"] for row in csv.DictReader(open(out / "trials.csv", encoding="utf-8"))]
     assert states == ["COMPLETE", "FAIL", "COMPLETE"]
     assert math.isfinite(r.best_value)

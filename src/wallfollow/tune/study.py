@@ -8,11 +8,11 @@ counted, and ``--trials N`` is the total number of finished trials wanted. A stu
 refused rather than mixed.
 
 Each trial's parameters are a ``DVWParams`` mapping (``SEARCH_SPACES``) on top of the
-profile's; ``d_wall_m``, ``r_safe_m`` and ``v_max_mps`` stay fixed, since the wall
+profile's, and for ``dvw-plus`` the numbers of its preset's strategies; ``d_wall_m``, ``r_safe_m`` and ``v_max_mps`` stay fixed, since the wall
 error is measured against ``d_wall_m`` and the others are the robot's safety radius
 and top speed, not controller choices. Outputs in ``OUT``: ``best_params.yaml``
-(``wallfollow run --params`` takes it), ``trials.csv``, ``objective.png`` and
-``tune.json``.
+(``wallfollow run --params`` takes it), ``best_strategies.yaml`` when strategy numbers
+were searched, ``trials.csv``, ``objective.png`` and ``tune.json``.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError
-from .trial import TUNABLE_CONTROLLERS, TrialSpec, run_trial_spec, trial_value
+from .trial import TUNABLE_CONTROLLERS, TrialSpec, run_trial_spec, split_trial_params, trial_value
 
 __all__ = ["SEARCH_SPACES", "STUDY_FILE", "STUDY_NAME", "Param", "TuneResult", "run_tune", "suggest"]
 
@@ -47,26 +47,36 @@ class Param:
     integer: bool = False
 
 
-_GAINS: dict[str, Param] = {
-    "kp_theta": Param(0.05, 2.0, log=True),
-    "kd_theta": Param(0.0, 1.0),
-    "kp_d": Param(0.05, 1.5, log=True),
-    "kd_d": Param(0.0, 2.0),
-    "fit_range_m": Param(1.5, 5.0),
-}
-
-#: What each controller's trials vary. The paper's lost-wall and speed-law numbers are
-#: tuned for ``dvw``; ``dvw-plus`` has its own speed and lost-wall strategies, whose
-#: numbers are the preset's (``control.strategies.DVW_PLUS``).
+#: What each controller's trials vary: ``DVWParams`` keys, and for ``dvw-plus``
+#: ``point.field`` keys of its preset's strategies (``control.strategies.DVW_PLUS``,
+#: see ``trial.split_trial_params``), the numbers that preset actually reads. Its
+#: steer law (``FixedGainPD``) takes no eq. (12) gains, so none are searched for it; of
+#: ``DVWParams`` it reads ``fit_range_m`` (the measured beams' range limit) and
+#: ``front_clip_m`` (the free corridor's clip in ``ClearanceSpeed``).
 SEARCH_SPACES: Mapping[str, Mapping[str, Param]] = {
     "dvw": {
-        **_GAINS,
+        "kp_theta": Param(0.05, 2.0, log=True),
+        "kd_theta": Param(0.0, 1.0),
+        "kp_d": Param(0.05, 1.5, log=True),
+        "kd_d": Param(0.0, 2.0),
+        "fit_range_m": Param(1.5, 5.0),
         "d_effect_m": Param(2.0, 8.0),
         "hold_steps": Param(0, 10, integer=True),
         "search_v_mps": Param(0.1, 0.6),
         "search_w_radps": Param(0.2, 1.5),
     },
-    "dvw-plus": {**_GAINS, "front_clip_m": Param(2.0, 5.0)},
+    "dvw-plus": {
+        "fit_range_m": Param(1.5, 5.0),
+        "front_clip_m": Param(2.0, 5.0),
+        "measure.lookahead_m": Param(0.0, 0.6),
+        "measure.lookahead_s": Param(0.0, 1.2),
+        "measure.window_m": Param(0.1, 0.5),
+        "steer.k_d_per_m2": Param(0.5, 8.0, log=True),
+        "steer.k_theta_per_s": Param(0.3, 3.0, log=True),
+        "speed.ttc_s": Param(0.5, 2.5),
+        "speed.lat_accel_mps2": Param(0.5, 3.0),
+        "speed.half_width_m": Param(0.25, 0.45),
+    },
 }
 
 
@@ -187,9 +197,10 @@ def run_tune(
     _warm_up(grid, ex)
 
     def objective(trial: Any) -> float:
-        params = suggest(trial, space)
-        items = tuple(sorted(params.items()))
-        specs = [TrialSpec(**{**_spec_fields(s), "params_items": items}) for s in grid]
+        items, strategies_json = split_trial_params(controller, suggest(trial, space))
+        specs = [
+            TrialSpec(**{**_spec_fields(s), "params_items": items, "strategies_json": strategies_json}) for s in grid
+        ]
         records = list(map_episodes(specs, ex, runner=run_trial_spec))
         failed = [r for r in records if not r.ok]
         if failed:
@@ -273,8 +284,18 @@ def write_outputs(study: Any, out_dir: Path, settings: Mapping[str, Any], optuna
             + (f"--lidar {settings['lidar']['name']} " if "lidar" in settings else "")
             + f"--params {yaml_path.name}\n"
         )
-        yaml_path.write_text(header + yaml.safe_dump(dict(best.params), sort_keys=True), encoding="utf-8")
+        items, strategies_json = split_trial_params(settings["controller"], best.params)
+        yaml_path.write_text(header + yaml.safe_dump(dict(items), sort_keys=True), encoding="utf-8")
         files.append(yaml_path)
+        if strategies_json:
+            strategies_path = out_dir / "best_strategies.yaml"
+            strategies_path.write_text(
+                f"# wallfollow tune: the strategies of trial {best.number} (Strategies.from_dict; the "
+                f"'strategies' of resolve_episode), with {yaml_path.name}\n"
+                + yaml.safe_dump(json.loads(strategies_json), sort_keys=True),
+                encoding="utf-8",
+            )
+            files.append(strategies_path)
     values = [(t.number, float(t.value)) for t in trials if t.value is not None]
     if values:
         from .plots import plot_objective

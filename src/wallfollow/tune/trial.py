@@ -36,6 +36,7 @@ from ..bench.engine import (
     run_spec_with,
 )
 from ..bench.grid import EpisodeSpec
+from ..errors import ConfigError
 
 __all__ = [
     "ERROR_BOUND_M",
@@ -46,6 +47,7 @@ __all__ = [
     "episode_score",
     "run_trial_episode",
     "run_trial_spec",
+    "split_trial_params",
     "trial_value",
 ]
 
@@ -70,6 +72,33 @@ class TrialSpec(EpisodeSpec):
 
     params_items: tuple[tuple[str, Any], ...] = ()
     strategies_json: str = ""
+
+
+def split_trial_params(controller: str, values: Mapping[str, Any]) -> tuple[tuple[tuple[str, Any], ...], str]:
+    """A trial's values as ``TrialSpec`` fields: ``(params_items, strategies_json)``.
+
+    A key ``point.field`` (e.g. ``steer.k_d_per_m2``) sets that field of the strategy
+    ``controller``'s preset has at ``point`` (``TUNABLE_CONTROLLERS``); the others are
+    ``DVWParams`` keys. ``strategies_json`` is ``""`` when no key names a strategy.
+
+    Raises:
+        ConfigError: naming the key, for a point the preset has no such field at, or a
+            value its strategy refuses.
+    """
+    from ..control.strategies import PRESETS, Strategies
+
+    params = sorted((k, v) for k, v in values.items() if "." not in k)
+    fields_ = {k: v for k, v in values.items() if "." in k}
+    if not fields_:
+        return tuple(params), ""
+    mapping = PRESETS[TUNABLE_CONTROLLERS[controller]].to_dict()
+    for key, value in fields_.items():
+        point, name = key.split(".", 1)
+        if point not in mapping:
+            raise ConfigError(f"unknown strategy point; valid: {', '.join(mapping)}", field=key)
+        mapping[point][name] = value
+    strategies = Strategies.from_dict(mapping, source="search space")
+    return tuple(params), json.dumps(strategies.to_dict(), sort_keys=True)
 
 
 def run_trial_episode(spec: TrialSpec) -> EpisodeOutcome:
