@@ -91,6 +91,7 @@ __all__ = [
     "P_KD_THETA",
     "P_KP_D",
     "P_KP_THETA",
+    "P_N_FRONT",
     "P_R_SAFE",
     "P_SEARCH_V",
     "P_SEARCH_W",
@@ -111,6 +112,7 @@ __all__ = [
     "S_WALL_N",
     "S_WALL_RESIDUAL",
     "S_WALL_THETA",
+    "body_blocked",
     "compile_core",
     "distance_error",
     "dvw_step",
@@ -151,8 +153,9 @@ P_SEARCH_V = 13
 P_SEARCH_W = 14
 P_STOP_TURN_W = 15
 P_W_MAX = 16  # inf: no turn-rate limit
-P_SIZE = 17
-#: ``DVWParams`` field behind each ``P_*`` index (``side`` is packed as -1 / +1).
+P_N_FRONT = 17  # how many of the front beams are eq. (3)'s; the body stop's beams follow
+P_SIZE = 18
+#: ``DVWParams`` field (or property) behind each ``P_*`` index (``side`` is packed as -1 / +1).
 PARAM_NAMES = (
     "fit_range_m",
     "front_clip_m",
@@ -171,6 +174,7 @@ PARAM_NAMES = (
     "search_w_radps",
     "stop_turn_w_radps",
     "w_max_radps",
+    "n_front_beams",
 )
 
 S_HAS_PREV = 0  # 1.0 when the previous call fitted a wall (derivative memory is valid)
@@ -295,6 +299,34 @@ def front_distance(
     if known == 0:
         return r_safe_m, blocked
     return (known_sum + smallest * unknown_cos) / n, blocked
+
+
+def body_blocked(
+    ranges: FloatSeq,
+    range_min_m: float,
+    range_max_m: float,
+    front_idx: IntSeq,
+    start: int,
+    r_safe_m: float,
+) -> bool:
+    """True when a beam ahead of the axle reads ``<= r_safe_m`` (a safety addition).
+
+    ``front_idx[start:]`` are the beams ahead of the axle (``|angle| < 90 deg``). The
+    one-beam stop of :func:`front_distance` looks along three beams only; a box corner or
+    a rack leg that comes in at 30-80 degrees passes between them, and a robot that drives
+    on touches it. A circular body that moves forward can only touch what is ahead of its
+    axle, so a return there within ``r_safe_m`` stops the robot too; the stop turn then
+    turns it on the spot until that return is beside it. Readings follow
+    :func:`front_reading` (``-inf`` is 0, an error or ``< range_min`` is unknown and
+    stops nothing).
+    """
+    for k in range(start, len(front_idx)):
+        i = front_idx[k]
+        if i >= 0:
+            value = front_reading(ranges[i], range_min_m, range_max_m, math.inf)
+            if value <= r_safe_m:
+                return True
+    return False
 
 
 # ---------------------------------------------------------------------- wall points: eq. (1)
@@ -491,9 +523,12 @@ def dvw_step(
     kp_theta = params[P_KP_THETA]
     kp_d = params[P_KP_D]
 
+    n_front = int(params[P_N_FRONT])
     d_o, blocked = front_distance(
-        ranges, range_min_m, range_max_m, front_idx, front_cos, params[P_FRONT_CLIP], r_safe
+        ranges, range_min_m, range_max_m, front_idx[:n_front], front_cos[:n_front], params[P_FRONT_CLIP], r_safe
     )
+    if not blocked:
+        blocked = body_blocked(ranges, range_min_m, range_max_m, front_idx, n_front, r_safe)
     v = 0.0
     if not blocked:
         v = speed_law(d_o, r_safe, params[P_D_EFFECT], params[P_V_MAX])
@@ -585,6 +620,7 @@ def dvw_step(
 _KERNEL = (
     "front_reading",
     "front_distance",
+    "body_blocked",
     "wall_points",
     "fit_line",
     "line_distance_angle",

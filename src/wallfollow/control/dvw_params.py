@@ -197,6 +197,12 @@ class DVWParams:
             return self.front_beam_angles_rad
         return tuple(-a for a in self.front_beam_angles_rad)
 
+    @property
+    def n_front_beams(self) -> int:
+        """How many beams eq. (3) averages: the first ``n_front_beams`` entries of
+        ``BeamTables.front_idx`` (the body stop's beams follow them)."""
+        return len(self.front_beam_angles_rad)
+
     def to_vector(self) -> npt.NDArray[np.float64]:
         """Shape ``(dvw_core.P_SIZE,)`` float64 packed parameters for ``dvw_step``
         (index constants ``dvw_core.P_*``; angles are not packed, see ``beam_tables``)."""
@@ -286,7 +292,9 @@ class DVWParams:
 # ---------------------------------------------------------------------- beam lookup
 class BeamTables(NamedTuple):
     """Per-scan-metadata beam lookup for ``dvw_step`` (shapes ``(n_wall,)`` /
-    ``(n_front,)``; index -1 = outside the field of view)."""
+    ``(n_front,)``; index -1 = outside the field of view). ``front_idx`` / ``front_cos``
+    hold eq. (3)'s beams (``DVWParams.n_front_beams`` of them), then every beam ahead of
+    the axle (``|angle| < 90 deg``) for the body stop (``dvw_core.body_blocked``)."""
 
     wall_idx: npt.NDArray[np.int64]
     wall_cos: npt.NDArray[np.float64]
@@ -299,6 +307,11 @@ class BeamTables(NamedTuple):
 # scan (whose angle_min is recomputed from angle_max) yields exactly negated beam angles,
 # hence exactly mirrored commands; the shift is far below any lidar's accuracy.
 _CENTRE_GRID = 2.0**40
+
+
+# A beam counts as ahead of the axle when its cosine exceeds this (|angle| < 90 deg, with
+# the beam at exactly 90 deg, whose return is beside the body, left out).
+_AHEAD_COS = 1e-9
 
 
 def _beam_angle(scan: LaserScan, index: int) -> float:
@@ -332,6 +345,11 @@ def beam_tables(params: DVWParams, scan: LaserScan) -> BeamTables:
 
     wi, wc, ws = lookup(params.robot_wall_angles_rad)
     fi, fc, _ = lookup(params.robot_front_angles_rad)
+    for i in range(scan.num_beams):
+        c = math.cos(_beam_angle(scan, i))
+        if c > _AHEAD_COS:
+            fi.append(i)
+            fc.append(c)
     return BeamTables(
         np.array(wi, dtype=np.int64),
         np.array(wc, dtype=np.float64),

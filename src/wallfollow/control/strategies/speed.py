@@ -213,7 +213,7 @@ class SpeedStrategy(Protocol):
 
 @dataclass(frozen=True)
 class PaperSpeed:
-    """The paper's speed: eq. (8) on ``d_o`` of eq. (3), plus the one-beam stop."""
+    """The paper's speed: eq. (8) on ``d_o`` of eq. (3), plus the one-beam and body stops."""
 
     def bind(self, params: DVWParams, dt_s: float) -> SpeedLaw:
         return _PaperSpeedLaw(params)
@@ -238,10 +238,15 @@ class _PaperSpeedLaw:
             t = beam_tables(p, scan)
             self._idx, self._cos = t.front_idx.tolist(), t.front_cos.tolist()
             self._key = scan.metadata_key
+        n = p.n_front_beams
         d_o, blocked = dvw_core.front_distance(
-            scan.ranges_m, scan.range_min_m, scan.range_max_m, self._idx, self._cos,
+            scan.ranges_m, scan.range_min_m, scan.range_max_m, self._idx[:n], self._cos[:n],
             p.front_clip_m, p.r_safe_m,
         )  # fmt: skip
+        if not blocked:
+            blocked = dvw_core.body_blocked(
+                scan.ranges_m, scan.range_min_m, scan.range_max_m, self._idx, n, p.r_safe_m
+            )
         v = 0.0 if blocked else dvw_core.speed_law(d_o, p.r_safe_m, p.d_effect_m, p.v_max_mps)
         return v, d_o
 

@@ -1,0 +1,85 @@
+"""The body stop of dvw_core: a return ahead of the axle within r_safe stops the robot.
+
+The one-beam stop looks along the three front beams (0, +-18 degrees) only. In the
+built-in warehouse map the paper's controller drove into a rack corner that came in
+between them (paper-sim, bench noise, seed 0, contact at 62 s); every forward beam now
+counts for the stop, and only a return within ``r_safe_m``, which in the paper's worlds
+never happens (the golden trajectories stay byte-identical)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from wallfollow import DVWController, DVWParams
+from wallfollow.bench.engine import BENCH_RANGE_NOISE_SIGMA_M
+from wallfollow.control import dvw_core as core
+from wallfollow.control.dvw_params import beam_tables
+from wallfollow.control.dvw_plus import DVWPlusController
+from wallfollow.control.strategies import PAPER
+from wallfollow.runs.episode import run
+from wallfollow.runs.spec import resolve_episode
+from wallfollow.scan import LaserScan
+
+
+def _scan(extra: dict[float, float] | None = None) -> LaserScan:
+    """A 360-beam 1-degree scan of a right wall 0.8 m away, open ahead, with ``extra``
+    returns ``{angle_deg: range_m}``."""
+    angles = np.radians(np.arange(-180.0, 180.0, 1.0))
+    s = np.sin(angles)
+    with np.errstate(divide="ignore"):
+        ranges = np.where(s < -1e-9, 0.8 / -s, np.inf)
+    ranges = np.minimum(ranges, np.inf)
+    for deg, r in (extra or {}).items():
+        ranges[int(round(deg)) + 180] = r
+    return LaserScan(angle_min_rad=-math.pi, angle_increment_rad=math.radians(1.0), ranges_m=ranges,
+                     range_min_m=0.05, range_max_m=5.0)  # fmt: skip
+
+
+def test_body_blocked_reads_only_the_beams_after_start() -> None:
+    ranges = [2.0, 0.25, 1.0, 0.31]
+    assert core.body_blocked(ranges, 0.05, 5.0, [0, 1, 2], 1, 0.3)
+    assert not core.body_blocked(ranges, 0.05, 5.0, [0, 1, 2], 2, 0.3)
+    assert not core.body_blocked(ranges, 0.05, 5.0, [0, 3, -1], 1, 0.3)  # 0.31 m, and off-view
+    # REP 117: too close to measure stops; an error or a reading below range_min does not.
+    assert core.body_blocked([-math.inf], 0.05, 5.0, [0], 0, 0.3)
+    assert not core.body_blocked([math.nan, 0.01, math.inf], 0.05, 5.0, [0, 1, 2], 0, 0.3)
+
+
+def test_beam_tables_list_the_front_beams_then_every_beam_ahead() -> None:
+    p = DVWParams()
+    t = beam_tables(p, _scan())
+    n = p.n_front_beams
+    assert n == 3 and list(np.degrees(np.arccos(t.front_cos[:n])).round(6)) == [18.0, 0.0, 18.0]
+    ahead = t.front_idx[n:]
+    assert len(ahead) == 179 and np.all(t.front_cos[n:] > 0.0)  # -89 .. 89 degrees
+    assert DVWParams().to_vector()[core.P_N_FRONT] == 3.0
+
+
+@pytest.mark.parametrize("angle_deg", [40.0, -60.0, 85.0])
+def test_a_return_between_the_front_beams_within_r_safe_stops_and_turns(angle_deg: float) -> None:
+    p = DVWParams()
+    free = DVWController(p).compute_command(_scan({angle_deg: 0.35}))
+    assert free.v_mps > 0.0 and free.mode == "follow"
+    for ctrl in (DVWController(p), DVWPlusController(p, PAPER, dt_s=0.1)):
+        cmd = ctrl.compute_command(_scan({angle_deg: 0.28}))
+        assert cmd.v_mps == 0.0 and cmd.mode == "stop-turn"
+        assert cmd.w_radps >= p.stop_turn_w_radps - 1e-12  # on the spot, away from the right wall
+
+
+def test_a_return_behind_the_axle_does_not_stop() -> None:
+    cmd = DVWController(DVWParams()).compute_command(_scan({120.0: 0.22, -100.0: 0.25}))
+    assert cmd.v_mps > 0.0
+
+
+def test_paper_dvw_passes_the_warehouse_rack_it_hit() -> None:
+    episode = resolve_episode(
+        "nav2_warehouse", "dvw", "paper-sim", seed=0, duration_s=90.0,
+        range_noise_sigma_m=BENCH_RANGE_NOISE_SIGMA_M, range_noise_set_by="bench",
+        stop_at_lap=False, stop_on_collision=False,
+    )  # fmt: skip
+    m = run(episode).metrics
+    assert m["collisions"] == 0 and m["end_reason"] == "duration"
+    assert m["min_clearance_m"] > 0.05
