@@ -2,14 +2,19 @@
 
 Runs, on the train worlds x both profiles x seeds, the paper's DVW, dvw-plus, dvw-plus
 with one strategy put back to the paper's ("- X"; points where the preset is the
-paper's are skipped), dvw-plus with its steering gains scheduled with the speed and
-without the probe's lookahead, the earlier preset (eq. 12 on the fitted line), and
+paper's are skipped), dvw-plus with its steering gains scheduled with the speed,
+without the probe's lookahead and without the outer-corner rule of its measure, the
+earlier preset (eq. 12 on the fitted line), and
 the paper with one strategy of dvw-plus ("+ X"), all with the paper's DVWParams (no
 tuning), through the bench's process pool, 600 s episodes (a lap ends one earlier),
 the bench's range noise. Prints one table per profile (means over episodes) and the
 plain-loop rate of paper DVW and dvw-plus measured in this process (median of repeats).
 
-    python benchmarks/bench_ablation.py [--seeds 2] [--jobs 2]
+    python benchmarks/bench_ablation.py [--seeds 2] [--jobs 2] [--worlds W ...]
+
+``--worlds`` runs the same variants on other worlds (built-in names or world files),
+e.g. the first held-out set's ``narrow_loop``, where the outer-corner rule acts and
+the train worlds never make it act.
 """
 
 from __future__ import annotations
@@ -49,6 +54,8 @@ def variants() -> dict[str, Strategies]:
     measure = {k: v for k, v in preset["measure"].items() if k != "kind"}
     centre = NearestSurface(**{**measure, "lookahead_m": 0.0, "lookahead_s": 0.0})
     out["dvw-plus - lookahead (probe at the axle)"] = DVW_PLUS.replace(measure=centre)
+    no_corner = NearestSurface(**{**measure, "edge_reach_d_wall": 0.0})
+    out["dvw-plus - outer-corner rule"] = DVW_PLUS.replace(measure=no_corner)
     out["earlier preset (eq. 12 on the fitted line)"] = DVW_PLUS.replace(measure=FittedLine(), steer=PaperPD())
     for p in changed:
         out[f"paper + {p}"] = PAPER.replace(**{p: getattr(DVW_PLUS, p)})
@@ -89,8 +96,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--json", default=None, help="also write the table rows here")
+    ap.add_argument("--worlds", nargs="+", default=list(TRAIN), help="default: the train worlds")
     args = ap.parse_args(argv)
-    grid = build_grid(TRAIN, ["dvw"], PROFILES, list(range(args.seeds)), duration_s=600.0)
+    grid = build_grid(args.worlds, ["dvw"], PROFILES, list(range(args.seeds)), duration_s=600.0)
     specs = []
     names = []
     for name, strat in variants().items():
@@ -106,7 +114,8 @@ def main(argv: list[str] | None = None) -> int:
     wall = time.perf_counter() - t0
     rows = []
     for prof in PROFILES:
-        print(f"\n{prof}: train worlds {' '.join(TRAIN)}, {args.seeds} seeds, paper gains")
+        which = "train worlds" if list(args.worlds) == list(TRAIN) else "worlds"
+        print(f"\n{prof}: {which} {' '.join(args.worlds)}, {args.seeds} seeds, paper gains")
         print("| variant | mean speed (m/s) | mean true wall error (m) | min clearance (m) | collisions | laps |")
         print("| --- | --- | --- | --- | --- | --- |")
         for name in variants():

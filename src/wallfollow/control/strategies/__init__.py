@@ -16,7 +16,8 @@ a frozen dataclass (its numbers, validated once) that implements it:
 * **measure** (the ``d`` and ``theta`` the robot steers on), ``MeasureStrategy.bind(params,
   dt_s) -> MeasureLaw``: ``FittedLine`` (the paper: the fitted wall's) or
   ``NearestSurface`` (the nearest surface on the followed side, over every beam of that
-  half-plane, seen from a probe that moves ahead with the speed).
+  half-plane, seen from a probe that moves ahead with the speed; at an outer corner
+  with a wall close ahead, the surface beside the robot up to where it ends).
 * **speed** (eq. 8), ``SpeedStrategy.bind(params, dt_s) -> SpeedLaw``: ``PaperSpeed``
   (eq. 8 on the mean ``r cos(theta)`` of three front beams, and the one-beam stop) or
   ``ClearanceSpeed`` (the free distance inside the corridor the body sweeps ahead, a
@@ -46,7 +47,8 @@ and the scan's beam table) but keep nothing from one call to the next, so they h
 ``reset``.
 The numbers behind each law are pure functions below their strategy (``ols_fit``,
 ``tls_fit``, ``nearest_surface``, ``clearance_speed``, ``corridor_clearance``,
-``blocked_turn``, ``filtered_rate``, ``path_turn``, ``arc_recovery``, ``approach_turn``),
+``blocked_turn``, ``filtered_rate``, ``path_turn``, ``arc_recovery``, ``approach_turn``,
+``beside_edge``),
 so they are tested on their own.
 
 ``Strategies`` bundles one of each. ``PAPER`` is the paper (composed, it computes the
@@ -91,6 +93,7 @@ from .measure import (
     Measurement,
     MeasureStrategy,
     NearestSurface,
+    beside_edge,
     nearest_surface,
     side_beams,
 )
@@ -140,6 +143,7 @@ __all__ = [
     "TotalLeastSquaresFit",
     "approach_turn",
     "arc_recovery",
+    "beside_edge",
     "blocked_turn",
     "clearance_speed",
     "cone_beams",

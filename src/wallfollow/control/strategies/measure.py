@@ -29,6 +29,7 @@ __all__ = [
     "MeasureLaw",
     "MeasureStrategy",
     "NearestSurface",
+    "beside_edge",
     "nearest_surface",
     "side_beams",
 ]
@@ -145,6 +146,48 @@ def nearest_surface(
     return math.hypot(fx, fy), math.atan2(math.sin(theta), math.cos(theta))
 
 
+#: A surface whose foot point lies more than this off the followed side, toward the
+#: heading, is a wall ahead (the measure then says: turn away).
+_AHEAD_RAD = 0.25 * math.pi
+#: The outer-corner rule acts only for a wall ahead that crosses the robot's path: its
+#: foot point lies less
+#: than this many ``d_wall_m`` toward the followed side (a door's far jamb, in line with
+#: the followed wall, lies a whole ``d_wall_m`` over, and the robot passes the door).
+_EDGE_OFFSET = 0.5
+#: More than this many beam steps between two returns (two beams without a return in a
+#: row; a single dropout is one) ends the surface beside the robot.
+_EDGE_GAP_BEAMS = 2.5
+
+
+def beside_edge(
+    r: npt.NDArray[np.float64], bearing_rad: npt.NDArray[np.float64], ratio: float, max_step_rad: float
+) -> npt.NDArray[np.bool_]:
+    """Which points belong to the surface beside the robot, up to where it ends ahead.
+
+    ``r`` are the measured ranges of the followed half-plane and ``bearing_rad`` each
+    one's bearing off the heading toward the followed side (0 ahead, pi/2 beside, pi
+    behind), shape ``(n,)``. Walking from the nearest return toward the heading, the
+    surface beside ends at the first step whose range grows by more than ``ratio`` or
+    whose bearing jumps by more than ``max_step_rad`` (beams without a return in
+    between): an outer corner or a gap, and what lies beyond is another surface; points
+    ahead of that step are False, the rest True (all True without such a step). On a
+    straight wall one beam step grows the range by ``sin(a) / sin(a - da)``, about 1.1
+    at 10 degrees for 1-degree beams, well below a corner's jump.
+    """
+    keep = np.ones(len(r), dtype=bool)
+    if len(r) < 2:
+        return keep
+    start = bearing_rad[int(np.argmin(r))]
+    order = np.flatnonzero(bearing_rad <= start)
+    order = order[np.argsort(-bearing_rad[order], kind="stable")]
+    rr = r[order]
+    bb = bearing_rad[order]
+    jumps = np.flatnonzero((rr[1:] > ratio * rr[:-1]) | (bb[:-1] - bb[1:] > max_step_rad))
+    if len(jumps):
+        keep[order[jumps[0] + 1 :]] = False
+    return keep
+
+
 @dataclass(frozen=True)
 class NearestSurface:
     """Distance to the nearest surface on the followed side, from a probe ahead.
@@ -162,18 +205,31 @@ class NearestSurface:
         lookahead_s: how far the probe moves ahead per m/s of speed, seconds (>= 0).
         window_beams: beams on each side of the nearest one in the local line (>= 1).
         window_m: only points within this of the nearest one enter the line, metres.
+        edge_ratio: a range step of more than this factor, walking from beside the
+            robot toward the heading, ends the surface beside it (``beside_edge``,
+            > 1). When the nearest surface is a wall ahead that lies beyond such an
+            edge, the surface beside is measured instead: at an outer corner with a
+            wall ahead (a corridor turning round a block) the robot turns round the
+            corner instead of away from the wall ahead.
+        edge_reach_d_wall: that rule acts only while the wall ahead (from the probe)
+            and the nearest return (from the axle) both lie within this many
+            ``d_wall_m``, so in open space, where neither is being followed, it does
+            not; 0 turns the rule off (>= 0).
     """
 
     lookahead_m: float = 0.2
     lookahead_s: float = 0.6
     window_beams: int = 6
     window_m: float = 0.25
+    edge_ratio: float = 1.5
+    edge_reach_d_wall: float = 1.5
 
     def __post_init__(self) -> None:
         for f in fields(self):
             integer = f.name == "window_beams"
-            low = 1.0 if integer else 0.0
-            check_field("measure", f.name, getattr(self, f.name), low=low, strict=f.name == "window_m", integer=integer)
+            low = 1.0 if integer or f.name == "edge_ratio" else 0.0
+            strict = f.name in ("window_m", "edge_ratio")
+            check_field("measure", f.name, getattr(self, f.name), low=low, strict=strict, integer=integer)
             object.__setattr__(self, f.name, (int if integer else float)(getattr(self, f.name)))
 
     def bind(self, params: DVWParams, dt_s: float) -> MeasureLaw:
@@ -188,15 +244,19 @@ class _NearestSurfaceLaw:
         self._n = ns
         self._side = params.side_sign
         self._fit_range_m = params.fit_range_m
+        self._d_wall_m = params.d_wall_m
         self._key: tuple[float, float, int] | None = None
         self._beams: tuple[npt.NDArray[np.intp], npt.NDArray[np.float64], npt.NDArray[np.float64]] = (
             np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros(0)
         )
+        self._beam_side: npt.NDArray[np.float64] = np.zeros(0)
 
     def measure(self, scan: LaserScan, line: LineFit, v_mps: float) -> Measurement:
         n = self._n
         if scan.metadata_key != self._key:
             self._beams = side_beams(scan, self._side)
+            # the bearing off the heading toward the followed side: 0 ahead, pi/2 beside
+            self._beam_side = self._side * np.arctan2(self._beams[2], self._beams[1])
             self._key = scan.metadata_key
         idx, cos, sin = self._beams
         r = scan.ranges_m[idx]
@@ -204,7 +264,32 @@ class _NearestSurfaceLaw:
         if np.count_nonzero(ok) < 3:
             return _NONE
         r = r[ok]
+        xs = r * cos[ok]
+        ys = r * sin[ok]
+        side = self._side
         probe = n.lookahead_m + n.lookahead_s * v_mps
-        d, theta = nearest_surface(r * cos[ok], r * sin[ok], probe, self._side, n.window_beams, n.window_m)
+        d, theta = nearest_surface(xs, ys, probe, side, n.window_beams, n.window_m)
+        if self._round_corner(r, d, theta):
+            keep = beside_edge(r, self._beam_side[ok], n.edge_ratio, _EDGE_GAP_BEAMS * abs(scan.angle_increment_rad))
+            if 3 <= np.count_nonzero(keep) < len(r):
+                px = xs - probe
+                k = int(np.argmin(px * px + ys * ys))
+                if not keep[k]:
+                    d, theta = nearest_surface(xs[keep], ys[keep], probe, side, n.window_beams, n.window_m)
         return Measurement(True, d, theta)
+
+    def _round_corner(self, r: npt.NDArray[np.float64], d: float, theta: float) -> bool:
+        """Whether the outer-corner rule may look at this measurement (``NearestSurface``):
+        a wall ahead of the probe that crosses the path, and both it and the nearest
+        return within ``edge_reach_d_wall`` wall distances."""
+        side = self._side
+        reach = self._n.edge_reach_d_wall * self._d_wall_m
+        # the foot point's offset toward the followed side, seen from the probe
+        offset_m = side * d * math.sin(theta + side * 0.5 * math.pi)
+        return (
+            -side * theta > _AHEAD_RAD
+            and d < reach
+            and offset_m < _EDGE_OFFSET * self._d_wall_m
+            and float(r.min()) < reach
+        )
 
