@@ -508,6 +508,22 @@ def test_the_probe_ahead_sees_an_inner_corner_first() -> None:
     assert d == pytest.approx(0.6, abs=1e-3) and th == pytest.approx(0.5 * math.pi, abs=1e-2)
 
 
+def test_a_thin_wall_seen_end_on_is_as_far_as_its_end() -> None:
+    # A door leaf along x, from (-1.2, -1.1) back to (-2.1, -1.1): it points past the
+    # probe, whose perpendicular distance to its extended line is 1.1 m, though its end
+    # is 1.63 m away; the robot must not swerve from a wall that ends behind it.
+    xs = np.linspace(-2.1, -1.2, 19)
+    ys = np.full_like(xs, -1.1)
+    d, th = st.nearest_surface(xs[::-1].copy(), ys, 0.0, -1.0, 6, 0.25)
+    assert d == pytest.approx(math.hypot(1.2, 1.1), abs=1e-6)
+    assert th == pytest.approx(math.atan2(-1.1, -1.2) + 0.5 * math.pi, abs=1e-6)
+    # Beside its middle (within 45 degrees of its normal) the line's distance stands.
+    d, _ = st.nearest_surface(xs[::-1].copy(), ys, -1.9, -1.0, 6, 0.25)
+    assert d == pytest.approx(1.1, abs=1e-6)
+    d, _ = st.nearest_surface(xs[::-1].copy(), ys, -0.7, -1.0, 6, 0.25)  # 0.5 m past its end
+    assert d == pytest.approx(1.1, abs=1e-6)
+
+
 def test_nearest_surface_measure_moves_its_probe_with_the_speed() -> None:
     # Heading 10 degrees away from a right wall: the probe ahead is farther from it.
     scan = _wall_scan(0.8, tilt_rad=math.radians(10.0))

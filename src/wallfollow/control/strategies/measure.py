@@ -118,6 +118,13 @@ def nearest_surface(
     wall's direction; for a wall ahead it is ``-side * pi/2`` (turn away); the sign
     never flips for a line seen end-on, unlike a line's slope.
 
+    A surface seen end-on (the end of a thin wall or a door leaf pointing at the probe)
+    gives a line that, extended, passes near the probe, though the surface ends well
+    before it: when the foot lies farther beyond the points' extent along the line than
+    the line lies from the probe (more than 45 degrees off the surface's end), the foot
+    is kept at that end, so the distance is the one to the surface's end. Nearer to the
+    normal (a probe passing an outer corner), the extended line stands, as beside a wall.
+
     Returns:
         ``(distance_m, theta_rad)``, theta wrapped to ``[-pi, pi]``.
     """
@@ -140,8 +147,13 @@ def nearest_surface(
         phi = 0.5 * math.atan2(2.0 * float(dx @ dy), float(dx @ dx) - float(dy @ dy))
         ux = math.cos(phi)
         uy = math.sin(phi)
-        t = mx * ux + my * uy
-        fx, fy = mx - t * ux, my - t * uy
+        along = dx * ux + dy * uy
+        t = -(mx * ux + my * uy)  # the probe's foot on the line, from the points' centre
+        lo, hi = float(along.min()), float(along.max())
+        over = max(lo - t, t - hi, 0.0)
+        if over > abs(mx * uy - my * ux):
+            t = min(max(t, lo), hi)
+        fx, fy = mx + t * ux, my + t * uy
     theta = math.atan2(fy, fx) - side * 0.5 * math.pi
     return math.hypot(fx, fy), math.atan2(math.sin(theta), math.cos(theta))
 
