@@ -3,8 +3,8 @@
 Runs, on the train worlds x both profiles x seeds, the paper's DVW, dvw-plus, dvw-plus
 with one strategy put back to the paper's ("- X"; points where the preset is the
 paper's are skipped), dvw-plus with its steering gains scheduled with the speed,
-without the probe's lookahead and without the outer-corner rule of its measure, the
-earlier preset (eq. 12 on the fitted line), and
+without the probe's lookahead, without the outer-corner rule and without the end-on
+rule of its measure, the earlier preset (eq. 12 on the fitted line), and
 the paper with one strategy of dvw-plus ("+ X"), all with the paper's DVWParams (no
 tuning), through the bench's process pool, 600 s episodes (a lap ends one earlier),
 the bench's range noise. Prints one table per profile (means over episodes) and the
@@ -13,8 +13,8 @@ plain-loop rate of paper DVW and dvw-plus measured in this process (median of re
     python benchmarks/bench_ablation.py [--seeds 2] [--jobs 2] [--worlds W ...]
 
 ``--worlds`` runs the same variants on other worlds (built-in names or world files),
-e.g. the first held-out set's ``narrow_loop``, where the outer-corner rule acts and
-the train worlds never make it act.
+e.g. the first held-out set's ``narrow_loop`` and ``office_doors``, where the
+outer-corner and end-on rules act (the train worlds hardly make them act).
 """
 
 from __future__ import annotations
@@ -56,6 +56,8 @@ def variants() -> dict[str, Strategies]:
     out["dvw-plus - lookahead (probe at the axle)"] = DVW_PLUS.replace(measure=centre)
     no_corner = NearestSurface(**{**measure, "edge_reach_d_wall": 0.0})
     out["dvw-plus - outer-corner rule"] = DVW_PLUS.replace(measure=no_corner)
+    line_only = NearestSurface(**{**measure, "end_on_deg": 90.0})
+    out["dvw-plus - end-on rule (extended line always)"] = DVW_PLUS.replace(measure=line_only)
     out["earlier preset (eq. 12 on the fitted line)"] = DVW_PLUS.replace(measure=FittedLine(), steer=PaperPD())
     for p in changed:
         out[f"paper + {p}"] = PAPER.replace(**{p: getattr(DVW_PLUS, p)})

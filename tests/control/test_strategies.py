@@ -522,6 +522,14 @@ def test_a_thin_wall_seen_end_on_is_as_far_as_its_end() -> None:
     assert d == pytest.approx(1.1, abs=1e-6)
     d, _ = st.nearest_surface(xs[::-1].copy(), ys, -0.7, -1.0, 6, 0.25)  # 0.5 m past its end
     assert d == pytest.approx(1.1, abs=1e-6)
+    # end_on_deg 90 keeps the extended line always (the ablation's "- end-on rule").
+    d, _ = st.nearest_surface(xs[::-1].copy(), ys, 0.0, -1.0, 6, 0.25, math.tan(math.radians(90.0)))
+    assert d == pytest.approx(1.1, abs=1e-6)
+    with pytest.raises(ConfigError) as e:
+        st.NearestSurface(end_on_deg=91.0)
+    assert e.value.field == "measure.end_on_deg"
+    with pytest.raises(ConfigError):
+        st.NearestSurface(end_on_deg=0.0)
 
 
 def test_nearest_surface_measure_moves_its_probe_with_the_speed() -> None:

@@ -18,6 +18,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 import numpy.typing as npt
 
+from ...errors import ConfigError
 from ...scan import LaserScan
 from ..dvw_params import DVWParams
 from .checks import check_field
@@ -105,6 +106,7 @@ def nearest_surface(
     side: float,
     window: int,
     radius_m: float,
+    end_on_tan: float = 1.0,
 ) -> tuple[float, float]:
     """Distance from the probe ``(probe_x_m, 0)`` (robot frame) to the surface through
     the points nearest to it, and that surface's direction.
@@ -121,9 +123,10 @@ def nearest_surface(
     A surface seen end-on (the end of a thin wall or a door leaf pointing at the probe)
     gives a line that, extended, passes near the probe, though the surface ends well
     before it: when the foot lies farther beyond the points' extent along the line than
-    the line lies from the probe (more than 45 degrees off the surface's end), the foot
-    is kept at that end, so the distance is the one to the surface's end. Nearer to the
-    normal (a probe passing an outer corner), the extended line stands, as beside a wall.
+    ``end_on_tan`` times the line's distance from the probe (1: more than 45 degrees off
+    the surface's end), the foot is kept at that end, so the distance is the one to the
+    surface's end. Nearer to the normal (a probe passing an outer corner), the extended
+    line stands, as beside a wall.
 
     Returns:
         ``(distance_m, theta_rad)``, theta wrapped to ``[-pi, pi]``.
@@ -151,7 +154,7 @@ def nearest_surface(
         t = -(mx * ux + my * uy)  # the probe's foot on the line, from the points' centre
         lo, hi = float(along.min()), float(along.max())
         over = max(lo - t, t - hi, 0.0)
-        if over > abs(mx * uy - my * ux):
+        if over > end_on_tan * abs(mx * uy - my * ux):
             t = min(max(t, lo), hi)
         fx, fy = mx + t * ux, my + t * uy
     theta = math.atan2(fy, fx) - side * 0.5 * math.pi
@@ -227,6 +230,9 @@ class NearestSurface:
             and the nearest return (from the axle) both lie within this many
             ``d_wall_m``, so in open space, where neither is being followed, it does
             not; 0 turns the rule off (>= 0).
+        end_on_deg: a surface whose end the probe sees more than this off the end's
+            normal counts as far as that end (``nearest_surface``), degrees, (0, 90];
+            90 always takes the extended line.
     """
 
     lookahead_m: float = 0.2
@@ -235,14 +241,17 @@ class NearestSurface:
     window_m: float = 0.25
     edge_ratio: float = 1.5
     edge_reach_d_wall: float = 1.5
+    end_on_deg: float = 45.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
             integer = f.name == "window_beams"
             low = 1.0 if integer or f.name == "edge_ratio" else 0.0
-            strict = f.name in ("window_m", "edge_ratio")
+            strict = f.name in ("window_m", "edge_ratio", "end_on_deg")
             check_field("measure", f.name, getattr(self, f.name), low=low, strict=strict, integer=integer)
             object.__setattr__(self, f.name, (int if integer else float)(getattr(self, f.name)))
+        if self.end_on_deg > 90.0:
+            raise ConfigError(f"must be <= 90, got {self.end_on_deg}", field="measure.end_on_deg")
 
     def bind(self, params: DVWParams, dt_s: float) -> MeasureLaw:
         return _NearestSurfaceLaw(self, params)
@@ -257,6 +266,8 @@ class _NearestSurfaceLaw:
         self._side = params.side_sign
         self._fit_range_m = params.fit_range_m
         self._d_wall_m = params.d_wall_m
+        # tan(90 deg) is 1.6e16: no end is ever that far off
+        self._end_on_tan = math.tan(math.radians(ns.end_on_deg))
         self._key: tuple[float, float, int] | None = None
         self._beams: tuple[npt.NDArray[np.intp], npt.NDArray[np.float64], npt.NDArray[np.float64]] = (
             np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros(0)
@@ -280,14 +291,16 @@ class _NearestSurfaceLaw:
         ys = r * sin[ok]
         side = self._side
         probe = n.lookahead_m + n.lookahead_s * v_mps
-        d, theta = nearest_surface(xs, ys, probe, side, n.window_beams, n.window_m)
+        d, theta = nearest_surface(xs, ys, probe, side, n.window_beams, n.window_m, self._end_on_tan)
         if self._round_corner(r, d, theta):
             keep = beside_edge(r, self._beam_side[ok], n.edge_ratio, _EDGE_GAP_BEAMS * abs(scan.angle_increment_rad))
             if 3 <= np.count_nonzero(keep) < len(r):
                 px = xs - probe
                 k = int(np.argmin(px * px + ys * ys))
                 if not keep[k]:
-                    d, theta = nearest_surface(xs[keep], ys[keep], probe, side, n.window_beams, n.window_m)
+                    d, theta = nearest_surface(
+                        xs[keep], ys[keep], probe, side, n.window_beams, n.window_m, self._end_on_tan
+                    )
         return Measurement(True, d, theta)
 
     def _round_corner(self, r: npt.NDArray[np.float64], d: float, theta: float) -> bool:
