@@ -212,6 +212,11 @@ MODE_SEARCH = 3
 MODE_NO_WALL = 4
 MODE_NAMES = ("follow", "stop-turn", "hold", "search", "no-wall")
 
+#: The body stop's corridor: returns ahead within ``r_safe_m`` and within this share of
+#: ``r_safe_m`` of the heading line (0.25 m of the paper's 0.3 m: the 0.2 m body and 5 cm)
+#: lie in the path the body sweeps; one beside the body is passed, not hit.
+BODY_HALF_WIDTH_SHARE = 5.0 / 6.0
+
 # Eq. (5) is singular when all x_i are (numerically) equal: a wall straight ahead seen
 # by collinear-x beams. The tolerance is relative to sum x^2 so it is scale-free.
 _SINGULAR_REL = 1e-9
@@ -306,17 +311,22 @@ def body_blocked(
     range_min_m: float,
     range_max_m: float,
     front_idx: IntSeq,
+    front_cos: FloatSeq,
     start: int,
     r_safe_m: float,
 ) -> bool:
-    """True when a beam ahead of the axle reads ``<= r_safe_m`` (a safety addition).
+    """True when a beam ahead of the axle reads ``<= r_safe_m`` inside the path the body
+    sweeps: within ``BODY_HALF_WIDTH_SHARE * r_safe_m`` of the heading line (a safety
+    addition).
 
-    ``front_idx[start:]`` are the beams ahead of the axle (``|angle| < 90 deg``). The
+    ``front_idx[start:]`` are the beams ahead of the axle (``|angle| < 90 deg``), with
+    their cosines in ``front_cos``. The
     one-beam stop of :func:`front_distance` looks along three beams only; a box corner or
     a rack leg that comes in at 30-80 degrees passes between them, and a robot that drives
     on touches it. A circular body that moves forward can only touch what is ahead of its
-    axle, so a return there within ``r_safe_m`` stops the robot too; the stop turn then
-    turns it on the spot until that return is beside it. Readings follow
+    axle, in the corridor it sweeps, so a return there within ``r_safe_m`` stops the robot
+    too; the stop turn then turns it on the spot until that return is beside it. A return
+    beside the body, outside that corridor, is passed and stops nothing. Readings follow
     :func:`front_reading` (``-inf`` is 0, an error or ``< range_min`` is unknown and
     stops nothing).
     """
@@ -325,7 +335,9 @@ def body_blocked(
         if i >= 0:
             value = front_reading(ranges[i], range_min_m, range_max_m, math.inf)
             if value <= r_safe_m:
-                return True
+                c = front_cos[k]
+                if value * math.sqrt(max(0.0, 1.0 - c * c)) <= BODY_HALF_WIDTH_SHARE * r_safe_m:
+                    return True
     return False
 
 
@@ -528,7 +540,7 @@ def dvw_step(
         ranges, range_min_m, range_max_m, front_idx[:n_front], front_cos[:n_front], params[P_FRONT_CLIP], r_safe
     )
     if not blocked:
-        blocked = body_blocked(ranges, range_min_m, range_max_m, front_idx, n_front, r_safe)
+        blocked = body_blocked(ranges, range_min_m, range_max_m, front_idx, front_cos, n_front, r_safe)
     v = 0.0
     if not blocked:
         v = speed_law(d_o, r_safe, params[P_D_EFFECT], params[P_V_MAX])
