@@ -515,6 +515,33 @@ def _clamp_window(k_lo: float, k_hi: float, shift: float, n: int) -> tuple[int, 
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _segment_hit(c: float, s: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """The range at which the beam of unit vector ``(c, s)`` meets the sensor-frame
+    segment ``a-b``, ``inf`` for a miss (no range_max check).
+
+    With ``d`` the beam's unit vector, ``s = d x p`` is the signed distance of a point
+    ``p`` from the beam's line and ``t = d . p`` its position along the beam. The beam
+    meets the segment where ``s`` changes sign, at ``t_a + w (t_b - t_a)`` with
+    ``w = s_a / (s_a - s_b)``. An end point within ``EPS_T_M`` of the line counts as
+    on it, and a segment lying within that band along the line is met at its nearer
+    end (or at 0 from inside): decided on distances, which rotating or translating the
+    scene changes only by rounding, rather than on the ill-conditioned segment
+    parameter of a grazing beam. Branch-free (selects), so loops over it vectorise.
+    """
+    sa = c * ay - s * ax
+    sb = c * by - s * bx
+    ta = c * ax + s * ay
+    tb = c * bx + s * by
+    w = min(1.0, max(0.0, sa / (sa - sb)))
+    t_cross = ta + w * (tb - ta)
+    along = (abs(sa) <= EPS_T_M) & (abs(sb) <= EPS_T_M)
+    meets = (min(sa, sb) <= EPS_T_M) & (max(sa, sb) >= -EPS_T_M)
+    t = min(ta, tb) if along else t_cross
+    ahead = (max(ta, tb) if along else t_cross) >= -EPS_T_M
+    return max(t, 0.0) if meets & ahead else math.inf
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _segment_beams(
     ax: float,
     ay: float,
@@ -526,36 +553,27 @@ def _segment_beams(
     beam_sin: npt.NDArray[np.float64],
     out: npt.NDArray[np.float64],
 ) -> None:
-    """Lower ``out[lo..hi]`` to the hits of those beams on the sensor-frame segment
-    ``a-b`` (no range_max check).
-
-    With ``d`` the beam's unit vector, ``s = d x p`` is the signed distance of a point
-    ``p`` from the beam's line and ``t = d . p`` its position along the beam. The beam
-    meets the segment where ``s`` changes sign, at ``t_a + w (t_b - t_a)`` with
-    ``w = s_a / (s_a - s_b)``. An end point within ``EPS_T_M`` of the line counts as
-    on it, and a segment lying within that band along the line is met at its nearer
-    end (or at 0 from inside): decided on distances, which rotating or translating the
-    scene changes only by rounding, rather than on the ill-conditioned segment
-    parameter of a grazing beam.
-    """
+    """Lower ``out[lo..hi]`` to the hits of those beams (``_segment_hit``) on the
+    sensor-frame segment ``a-b`` (no range_max check)."""
     cs = beam_cos[lo : hi + 1]
     sn = beam_sin[lo : hi + 1]
     best = out[lo : hi + 1]
     # Branch-free over slices (a miss selects inf) so that LLVM vectorises the loop.
     for k in range(best.shape[0]):
-        c = cs[k]
-        s = sn[k]
-        sa = c * ay - s * ax
-        sb = c * by - s * bx
-        ta = c * ax + s * ay
-        tb = c * bx + s * by
-        w = min(1.0, max(0.0, sa / (sa - sb)))
-        t_cross = ta + w * (tb - ta)
-        along = (abs(sa) <= EPS_T_M) & (abs(sb) <= EPS_T_M)
-        meets = (min(sa, sb) <= EPS_T_M) & (max(sa, sb) >= -EPS_T_M)
-        t = min(ta, tb) if along else t_cross
-        ahead = (max(ta, tb) if along else t_cross) >= -EPS_T_M
-        best[k] = min(best[k], max(t, 0.0) if meets & ahead else math.inf)
+        best[k] = min(best[k], _segment_hit(cs[k], sn[k], ax, ay, bx, by))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _circle_hit(c: float, s: float, qx: float, qy: float, r2: float, slack: float) -> float:
+    """The range at which the beam of unit vector ``(c, s)`` meets the circle of centre
+    ``q`` (sensor frame) and squared radius ``r2`` from outside, ``inf`` for a miss;
+    ``slack`` is ``EPS_TANGENT * r2``, the tolerance of a tangent."""
+    along = qx * c + qy * s  # the centre's projection on the ray
+    perp = qx * s - qy * c  # the centre's signed distance from the ray's line
+    h2 = r2 - perp * perp
+    t = along - math.sqrt(max(h2, 0.0))
+    ok = (h2 >= -slack) & (t >= -EPS_T_M)
+    return max(t, 0.0) if ok else math.inf
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -577,14 +595,112 @@ def _circle_beams(
     sn = beam_sin[lo : hi + 1]
     best = out[lo : hi + 1]
     for k in range(best.shape[0]):
-        c = cs[k]
-        s = sn[k]
-        along = qx * c + qy * s  # the centre's projection on the ray
-        perp = qx * s - qy * c  # the centre's signed distance from the ray's line
-        h2 = r2 - perp * perp
-        t = along - math.sqrt(max(h2, 0.0))
-        ok = (h2 >= -slack) & (t >= -EPS_T_M)
-        best[k] = min(best[k], max(t, 0.0) if ok else math.inf)
+        best[k] = min(best[k], _circle_hit(cs[k], sn[k], qx, qy, r2, slack))
+
+
+# What a cull decides for one obstacle (``_segment_window``, ``_circle_window``): out of
+# reach, every beam, the beams of a window, or every beam at 0 (inside a solid disc).
+_SKIP, _ALL_BEAMS, _WINDOW, _INSIDE = 0, 1, 2, 3
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _segment_in_sensor_frame(
+    segments: npt.NDArray[np.float64], j: int, ox_m: float, oy_m: float, cy: float, sy: float
+) -> tuple[float, float, float, float]:
+    """Segment ``j``'s end points in the frame of a sensor at ``(ox_m, oy_m)`` of heading
+    ``(cy, sy) = (cos, sin)(yaw)`` (rotated by ``-yaw``), where the beam table applies."""
+    dx0 = segments[j, 0] - ox_m
+    dy0 = segments[j, 1] - oy_m
+    dx1 = segments[j, 2] - ox_m
+    dy1 = segments[j, 3] - oy_m
+    return cy * dx0 + sy * dy0, cy * dy0 - sy * dx0, cy * dx1 + sy * dy1, cy * dy1 - sy * dx1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _segment_window(
+    ax: float,
+    ay: float,
+    bx: float,
+    by: float,
+    rmax2: float,
+    angle_min_rad: float,
+    inc_abs: float,
+    forward: bool,
+) -> tuple[int, float, float, float]:
+    """Which beams may meet the sensor-frame segment ``a-b``: ``(_SKIP, ...)`` for a
+    point or a segment wholly beyond ``sqrt(rmax2)``, ``(_ALL_BEAMS, ...)`` when the
+    origin all but touches it, else ``(_WINDOW, k_lo, k_hi, turn)`` (``_index_window``)."""
+    ex = bx - ax
+    ey = by - ay
+    len2 = ex * ex + ey * ey
+    if len2 <= MIN_LENGTH_M * MIN_LENGTH_M:
+        return _SKIP, 0.0, 0.0, 0.0  # a point has no extent to hit
+    tp = min(1.0, max(0.0, -(ax * ex + ay * ey) / len2))
+    px = ax + tp * ex
+    py = ay + tp * ey
+    near2 = px * px + py * py
+    if near2 > rmax2:
+        return _SKIP, 0.0, 0.0, 0.0  # even its nearest point is out of range
+    if near2 <= 16.0 * EPS_T_M * EPS_T_M:
+        # The origin (all but) touches the segment: every beam may hit it (at 0).
+        return _ALL_BEAMS, 0.0, 0.0, 0.0
+    phi_a = _fast_atan2(ay, ax)
+    phi_b = _fast_atan2(by, bx)
+    delta = phi_b - phi_a  # in (-2 pi, 2 pi): wrap into [-pi, pi]
+    if delta > math.pi:
+        delta -= _TWO_PI
+    elif delta < -math.pi:
+        delta += _TWO_PI
+    if abs(delta) > math.pi - _SPAN_ALL_RAD:
+        # The origin is all but on the segment: the sign of delta is not to be
+        # trusted, so test every beam.
+        return _ALL_BEAMS, 0.0, 0.0, 0.0
+    start = phi_a if delta >= 0.0 else phi_b
+    # A beam passing within EPS_T_M of the segment meets it: from nearby that
+    # widens the interval by up to asin(eps / near) <= 2 eps / near.
+    pad = inc_abs + _WINDOW_PAD_RAD + 2.0 * EPS_T_M / math.sqrt(near2)
+    k_lo, k_hi, turn = _index_window(start, abs(delta), angle_min_rad, inc_abs, forward, pad)
+    return _WINDOW, k_lo, k_hi, turn
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _circle_in_sensor_frame(
+    circles: npt.NDArray[np.float64], j: int, ox_m: float, oy_m: float, cy: float, sy: float
+) -> tuple[float, float, float]:
+    """Circle ``j``'s centre in the sensor frame (as ``_segment_in_sensor_frame``) and
+    its radius."""
+    dx = circles[j, 0] - ox_m
+    dy = circles[j, 1] - oy_m
+    return cy * dx + sy * dy, cy * dy - sy * dx, circles[j, 2]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _circle_window(
+    qx: float,
+    qy: float,
+    r: float,
+    range_max_m: float,
+    angle_min_rad: float,
+    inc_abs: float,
+    forward: bool,
+) -> tuple[int, float, float, float]:
+    """Which beams may meet the circle of sensor-frame centre ``q`` and radius ``r``:
+    as ``_segment_window``, and ``(_INSIDE, ...)`` for a sensor inside it."""
+    if r <= 0.0:
+        return _SKIP, 0.0, 0.0, 0.0
+    dist = math.sqrt(qx * qx + qy * qy)
+    if dist - r > range_max_m:
+        return _SKIP, 0.0, 0.0, 0.0
+    if dist < r - EPS_T_M:
+        return _INSIDE, 0.0, 0.0, 0.0
+    ratio = r / dist
+    if ratio >= 1.0 - _SPAN_ALL_RAD:
+        return _ALL_BEAMS, 0.0, 0.0, 0.0
+    half = math.asin(ratio)
+    centre = _fast_atan2(qy, qx)
+    pad = inc_abs + _WINDOW_PAD_RAD
+    k_lo, k_hi, turn = _index_window(centre - half, 2.0 * half, angle_min_rad, inc_abs, forward, pad)
+    return _WINDOW, k_lo, k_hi, turn
 
 
 @njit(cache=True, error_model="numpy")
@@ -622,78 +738,35 @@ def cast_ranges_dirs(
     forward = angle_increment_rad > 0.0
     rmax2 = range_max_m * range_max_m
     for j in range(segments.shape[0]):
-        dx0 = segments[j, 0] - ox_m
-        dy0 = segments[j, 1] - oy_m
-        dx1 = segments[j, 2] - ox_m
-        dy1 = segments[j, 3] - oy_m
-        # Into the sensor frame (rotate by -yaw), where the beam table applies.
-        ax = cy * dx0 + sy * dy0
-        ay = cy * dy0 - sy * dx0
-        bx = cy * dx1 + sy * dy1
-        by = cy * dy1 - sy * dx1
-        ex = bx - ax
-        ey = by - ay
-        len2 = ex * ex + ey * ey
-        if len2 <= MIN_LENGTH_M * MIN_LENGTH_M:
-            continue  # a point has no extent to hit
-        tp = min(1.0, max(0.0, -(ax * ex + ay * ey) / len2))
-        px = ax + tp * ex
-        py = ay + tp * ey
-        near2 = px * px + py * py
-        if near2 > rmax2:
-            continue  # even its nearest point is out of range
-        if near2 <= 16.0 * EPS_T_M * EPS_T_M:
-            # The origin (all but) touches the segment: every beam may hit it (at 0).
+        ax, ay, bx, by = _segment_in_sensor_frame(segments, j, ox_m, oy_m, cy, sy)
+        kind, k_lo, k_hi, turn = _segment_window(
+            ax, ay, bx, by, rmax2, angle_min_rad, inc_abs, forward
+        )
+        if kind == _SKIP:
+            continue
+        if kind == _ALL_BEAMS:
             _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
             continue
-        phi_a = _fast_atan2(ay, ax)
-        phi_b = _fast_atan2(by, bx)
-        delta = phi_b - phi_a  # in (-2 pi, 2 pi): wrap into [-pi, pi]
-        if delta > math.pi:
-            delta -= _TWO_PI
-        elif delta < -math.pi:
-            delta += _TWO_PI
-        if abs(delta) > math.pi - _SPAN_ALL_RAD:
-            # The origin is all but on the segment: the sign of delta is not to be
-            # trusted, so test every beam.
-            _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
-            continue
-        start = phi_a if delta >= 0.0 else phi_b
-        # A beam passing within EPS_T_M of the segment meets it: from nearby that
-        # widens the interval by up to asin(eps / near) <= 2 eps / near.
-        pad = inc_abs + _WINDOW_PAD_RAD + 2.0 * EPS_T_M / math.sqrt(near2)
-        k_lo, k_hi, turn = _index_window(start, abs(delta), angle_min_rad, inc_abs, forward, pad)
         # The window may run past the seam of the scan: test it one turn on either side.
         for m in range(-1, 2):
             lo, hi = _clamp_window(k_lo, k_hi, m * turn, n)
             if lo <= hi:
                 _segment_beams(ax, ay, bx, by, lo, hi, beam_cos, beam_sin, out)
     for j in range(circles.shape[0]):
-        dx = circles[j, 0] - ox_m
-        dy = circles[j, 1] - oy_m
-        r = circles[j, 2]
-        if r <= 0.0:
+        qx, qy, r = _circle_in_sensor_frame(circles, j, ox_m, oy_m, cy, sy)
+        kind, k_lo, k_hi, turn = _circle_window(
+            qx, qy, r, range_max_m, angle_min_rad, inc_abs, forward
+        )
+        if kind == _SKIP:
             continue
-        qx = cy * dx + sy * dy
-        qy = cy * dy - sy * dx
-        dist = math.sqrt(qx * qx + qy * qy)
-        if dist - r > range_max_m:
-            continue
-        if dist < r - EPS_T_M:
+        if kind == _INSIDE:
             # Inside a solid disc: it blocks every beam at once.
             for k in range(n):
                 out[k] = 0.0
             continue
-        ratio = r / dist
-        if ratio >= 1.0 - _SPAN_ALL_RAD:
+        if kind == _ALL_BEAMS:
             _circle_beams(qx, qy, r, 0, n - 1, beam_cos, beam_sin, out)
             continue
-        half = math.asin(ratio)
-        centre = _fast_atan2(qy, qx)
-        pad = inc_abs + _WINDOW_PAD_RAD
-        k_lo, k_hi, turn = _index_window(
-            centre - half, 2.0 * half, angle_min_rad, inc_abs, forward, pad
-        )
         for m in range(-1, 2):
             lo, hi = _clamp_window(k_lo, k_hi, m * turn, n)
             if lo <= hi:
@@ -805,22 +878,27 @@ def finish_ranges_noisy(
     """``finish_ranges`` plus range noise and dropouts drawn from ``rng``.
 
     Draws ``n`` standard normals when ``noise_sigma_m > 0`` and then ``n`` uniforms when
-    ``dropout_prob > 0`` (nothing otherwise). A hit becomes ``r + sigma * z`` clipped to
+    ``dropout_prob > 0`` (nothing otherwise), and applies them with
+    ``finish_ranges_drawn``: a hit becomes ``r + sigma * z`` clipped to
     ``[range_min_m, range_max_m]``; a beam whose uniform is below ``dropout_prob``
     reports ``no_return_value``. ``out`` must not be ``true_m``.
     """
     n = true_m.shape[0]
-    finish_ranges(true_m, range_min_m, range_max_m, no_return_value, too_close_value, out)
-    if noise_sigma_m > 0.0:
-        for k in range(n):
-            z = rng.standard_normal()
-            r = true_m[k]
-            if range_min_m <= r <= range_max_m:
-                out[k] = min(range_max_m, max(range_min_m, r + noise_sigma_m * z))
-    if dropout_prob > 0.0:
-        for k in range(n):
-            if rng.random() < dropout_prob:
-                out[k] = no_return_value
+    normals = np.empty((1, n if noise_sigma_m > 0.0 else 0))
+    uniforms = np.empty((1, n if dropout_prob > 0.0 else 0))
+    draw_scan_noise(rng, noise_sigma_m > 0.0, dropout_prob > 0.0, normals, uniforms)
+    finish_ranges_drawn(
+        true_m,
+        range_min_m,
+        range_max_m,
+        noise_sigma_m,
+        dropout_prob,
+        no_return_value,
+        too_close_value,
+        normals[0],
+        uniforms[0],
+        out,
+    )
 
 
 @njit(cache=True, error_model="numpy")
@@ -895,13 +973,15 @@ def finish_ranges_drawn(
     uniforms: npt.NDArray[np.float64],
     out: npt.NDArray[np.float64],
 ) -> None:
-    """``finish_ranges_noisy`` on variates drawn beforehand (``out`` may be ``true_m``).
+    """``finish_ranges`` plus range noise and dropouts on variates drawn beforehand
+    (``out`` may be ``true_m``): the one noise step of every path (``Lidar.scan`` and
+    ``scan_many`` draw with numpy, ``finish_ranges_noisy`` with numba's ``Generator``).
 
     ``normals[k]`` is beam ``k``'s standard normal, read only when ``noise_sigma_m > 0``,
     and ``uniforms[k]`` its uniform in ``[0, 1)``, read only when ``dropout_prob > 0``
-    (either may then be empty). With ``rng.standard_normal(n)`` and then
-    ``rng.random(n)`` as the draws it writes what ``finish_ranges_noisy`` writes from the
-    same generator state, bit for bit: the same expressions on the same numbers.
+    (either may then be empty). A hit becomes ``r + sigma * z`` clipped to
+    ``[range_min_m, range_max_m]``; a beam whose uniform is below ``dropout_prob``
+    reports ``no_return_value``.
     """
     # Selects, no branches, and the noise test outside the loops, so that LLVM
     # vectorises them. A hit's clip is the identity without noise.
