@@ -69,7 +69,8 @@ from .faults import FaultInjector, check_faults
 from .lidar import world_arrays as lidar_world_arrays
 from .pose import Pose, as_pose
 from .progress import STUCK_MIN_PATH_M, STUCK_WINDOW_S, new_progress, progress_stuck, window_steps
-from .robot import RobotParams, clearance
+from .robot import RobotParams
+from .spatial_index import build_grid, min_distance
 from .stepper import Stepper, num_steps
 from .trace import (
     END_COLLISION,
@@ -81,6 +82,7 @@ from .trace import (
     Trace,
     trace_from_columns,
 )
+from .world import World
 
 __all__ = ["ControllerLike", "Simulation", "record_row", "resolve_side", "validate_start", "world_arrays"]
 
@@ -407,7 +409,14 @@ def validate_start(
             raise ConfigError(
                 f"start ({pose.x:.3f}, {pose.y:.3f}) is inside circles[{k}]", source=source, field="start"
             )
-    c = clearance(pose.x, pose.y, segments, circles, body_radius_m)
+    if segments.shape[0] + circles.shape[0] == 0:
+        c = math.inf
+    else:
+        # Compiled over the grid (a World keeps its own): the float a pass over every
+        # item gives, without a Python pass over a map of thousands of segments.
+        own = isinstance(world, World) and world.segments is segments and world.circles is circles
+        grid = world.grid if own else build_grid(segments, circles)
+        c = min_distance(pose.x, pose.y, segments, circles, grid) - body_radius_m
     if not c > 0.0:
         raise ConfigError(
             f"start ({pose.x:.3f}, {pose.y:.3f}) is {c + body_radius_m:.3f} m from the nearest "
