@@ -52,9 +52,10 @@ or circle farther than ``range_max_m`` from the sensor, and for the rest tests o
 beams inside the angular interval the obstacle subtends (beams are uniformly spaced, so
 that interval maps straight to a range of beam indices; it is padded by one beam and
 wraps around the -pi/+pi seam and the end of a full-circle scan). The inner loop is
-branch-free, so LLVM vectorises it. ``Lidar`` casts a ``World`` (of more than one grid
-cell) against only what its grid lists within range (``spatial_index.disc_items``), which
-gives the same ranges. See ``docs/lidar.md`` for the measured rates.
+branch-free, so LLVM vectorises it. ``cast_ranges_grid`` casts only the obstacles the
+world's grid lists within range (each once), which gives the same ranges bit for bit: the
+compiled episode casts that way, and ``Lidar`` does for a ``World`` of more than
+``CULL_MIN_ITEMS`` obstacles. See ``docs/lidar.md`` for the measured rates.
 ``wallfollow.sim.lidar_reference`` holds the independent numpy caster (beams x segments,
 world frame) that the tests check the kernel against.
 """
@@ -74,10 +75,11 @@ from .._checks import float_of, unknown_key
 from ..errors import ConfigError
 from ..scan import LaserScan, covers_full_circle, last_beam_angle_rad
 from .pose import Pose, as_pose
-from .spatial_index import disc_items, grid_cells
+from .spatial_index import PAD_M, SegmentGrid, grid_cells
 from .world import World
 
 __all__ = [
+    "CULL_MIN_ITEMS",
     "EPS_TANGENT",
     "EPS_T_M",
     "MIN_LENGTH_M",
@@ -90,6 +92,7 @@ __all__ = [
     "cast_ranges",
     "cast_ranges_batch",
     "cast_ranges_dirs",
+    "cast_ranges_grid",
     "draw_scan_noise",
     "finish_ranges",
     "finish_ranges_drawn",
@@ -135,6 +138,9 @@ _ATAN_C5 = -0.011719703939301412
 _EMPTY_CIRCLES = np.zeros((0, 3), dtype=np.float64)
 # The draws of a lidar that makes none (empty, so nothing is ever read from it).
 _NO_DRAWS = np.empty(0)
+#: ``Lidar`` casts a ``World`` of more segments and circles than this against what its
+#: grid lists in range (``cast_ranges_grid``); a smaller one whole, which is as fast.
+CULL_MIN_ITEMS = 128
 
 #: The lidar's numbers in ``LidarParams.settings_vector()``, in order: the ``settings``
 #: argument of ``scan_ranges_drawn`` and ``scan_ranges_many``.
@@ -526,7 +532,9 @@ def _segment_hit(c: float, s: float, ax: float, ay: float, bx: float, by: float)
     on it, and a segment lying within that band along the line is met at its nearer
     end (or at 0 from inside): decided on distances, which rotating or translating the
     scene changes only by rounding, rather than on the ill-conditioned segment
-    parameter of a grazing beam. Branch-free (selects), so loops over it vectorise.
+    parameter of a grazing beam. Branch-free (selects), so loops over it vectorise. A
+    hit at 0 is +0.0 (``max(0.0, t)`` keeps the first of equal operands), so the
+    minimum over obstacles is the same float in any order.
     """
     sa = c * ay - s * ax
     sb = c * by - s * bx
@@ -538,7 +546,7 @@ def _segment_hit(c: float, s: float, ax: float, ay: float, bx: float, by: float)
     meets = (min(sa, sb) <= EPS_T_M) & (max(sa, sb) >= -EPS_T_M)
     t = min(ta, tb) if along else t_cross
     ahead = (max(ta, tb) if along else t_cross) >= -EPS_T_M
-    return max(t, 0.0) if meets & ahead else math.inf
+    return max(0.0, t) if meets & ahead else math.inf
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -573,7 +581,7 @@ def _circle_hit(c: float, s: float, qx: float, qy: float, r2: float, slack: floa
     h2 = r2 - perp * perp
     t = along - math.sqrt(max(h2, 0.0))
     ok = (h2 >= -slack) & (t >= -EPS_T_M)
-    return max(t, 0.0) if ok else math.inf
+    return max(0.0, t) if ok else math.inf
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -699,7 +707,9 @@ def _circle_window(
     half = math.asin(ratio)
     centre = _fast_atan2(qy, qx)
     pad = inc_abs + _WINDOW_PAD_RAD
-    k_lo, k_hi, turn = _index_window(centre - half, 2.0 * half, angle_min_rad, inc_abs, forward, pad)
+    k_lo, k_hi, turn = _index_window(
+        centre - half, 2.0 * half, angle_min_rad, inc_abs, forward, pad
+    )
     return _WINDOW, k_lo, k_hi, turn
 
 
@@ -771,6 +781,110 @@ def cast_ranges_dirs(
             lo, hi = _clamp_window(k_lo, k_hi, m * turn, n)
             if lo <= hi:
                 _circle_beams(qx, qy, r, lo, hi, beam_cos, beam_sin, out)
+    for k in range(n):
+        if out[k] > range_max_m:
+            out[k] = math.inf
+
+
+@njit(cache=True, error_model="numpy")
+def cast_ranges_grid(
+    segments: npt.NDArray[np.float64],
+    circles: npt.NDArray[np.float64],
+    grid: SegmentGrid,
+    ox_m: float,
+    oy_m: float,
+    yaw_rad: float,
+    angle_min_rad: float,
+    angle_increment_rad: float,
+    beam_cos: npt.NDArray[np.float64],
+    beam_sin: npt.NDArray[np.float64],
+    range_max_m: float,
+    out: npt.NDArray[np.float64],
+) -> None:
+    """``cast_ranges_dirs`` over only the obstacles that ``grid`` (the world's
+    ``spatial_index.build_grid``) lists in the cells within ``range_max_m`` of the
+    sensor: the same ranges, bit for bit.
+
+    The cells are those of ``spatial_index.disc_items``, and every obstacle with a point
+    in range is listed in one of them; each is cast once (a bit per obstacle marks it),
+    in the order the cells list them. The minimum per beam does not depend on that
+    order (``_segment_hit``). A grid of one cell casts the whole world.
+    """
+    meta, start, items = grid
+    nx = int(meta[3])
+    ny = int(meta[4])
+    if nx * ny == 1:
+        cast_ranges_dirs(
+            segments, circles, ox_m, oy_m, yaw_rad, angle_min_rad, angle_increment_rad,
+            beam_cos, beam_sin, range_max_m, out,
+        )  # fmt: skip
+        return
+    x0 = meta[0]
+    y0 = meta[1]
+    cell = meta[2]
+    n = beam_cos.shape[0]
+    for k in range(n):
+        out[k] = math.inf
+    cy = math.cos(yaw_rad)
+    sy = math.sin(yaw_rad)
+    inc_abs = abs(angle_increment_rad)
+    forward = angle_increment_rad > 0.0
+    rmax2 = range_max_m * range_max_m
+    m = segments.shape[0]
+    seen = np.zeros((m + circles.shape[0] + 63) // 64, dtype=np.uint64)
+    rad = range_max_m + PAD_M
+    j_lo = math.floor((oy_m - rad - y0) / cell)
+    j_hi = math.floor((oy_m + rad - y0) / cell)
+    for jf in range(max(j_lo, 0), min(j_hi, ny - 1) + 1):
+        j = int(jf)
+        row_lo = y0 + j * cell
+        dy = max(row_lo - oy_m, oy_m - (row_lo + cell), 0.0)
+        if dy > rad:
+            continue
+        half = math.sqrt(rad * rad - dy * dy)
+        i_lo = max(math.floor((ox_m - half - x0) / cell), 0)
+        i_hi = min(math.floor((ox_m + half - x0) / cell), nx - 1)
+        for i in range(int(i_lo), int(i_hi) + 1):
+            c = j * nx + i
+            for p in range(start[c], start[c + 1]):
+                q = items[p]
+                bit = np.uint64(1) << np.uint64(q & 63)
+                word = seen[q >> 6]
+                if word & bit:
+                    continue
+                seen[q >> 6] = word | bit
+                if q < m:
+                    ax, ay, bx, by = _segment_in_sensor_frame(segments, q, ox_m, oy_m, cy, sy)
+                    kind, k_lo, k_hi, turn = _segment_window(
+                        ax, ay, bx, by, rmax2, angle_min_rad, inc_abs, forward
+                    )
+                    if kind == _SKIP:
+                        continue
+                    if kind == _ALL_BEAMS:
+                        _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
+                        continue
+                    for w in range(-1, 2):
+                        lo, hi = _clamp_window(k_lo, k_hi, w * turn, n)
+                        if lo <= hi:
+                            _segment_beams(ax, ay, bx, by, lo, hi, beam_cos, beam_sin, out)
+                else:
+                    qx, qy, r = _circle_in_sensor_frame(circles, q - m, ox_m, oy_m, cy, sy)
+                    kind, k_lo, k_hi, turn = _circle_window(
+                        qx, qy, r, range_max_m, angle_min_rad, inc_abs, forward
+                    )
+                    if kind == _SKIP:
+                        continue
+                    if kind == _INSIDE:
+                        for k in range(n):
+                            out[k] = 0.0
+                        continue
+                    if kind == _ALL_BEAMS:
+                        _circle_beams(qx, qy, r, 0, n - 1, beam_cos, beam_sin, out)
+                        continue
+                    for w in range(-1, 2):
+                        lo, hi = _clamp_window(k_lo, k_hi, w * turn, n)
+                        if lo <= hi:
+                            _circle_beams(qx, qy, r, lo, hi, beam_cos, beam_sin, out)
     for k in range(n):
         if out[k] > range_max_m:
             out[k] = math.inf
@@ -901,6 +1015,35 @@ def finish_ranges_noisy(
     )
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _cast(
+    segments: npt.NDArray[np.float64],
+    circles: npt.NDArray[np.float64],
+    grid: SegmentGrid | None,
+    ox_m: float,
+    oy_m: float,
+    yaw_rad: float,
+    angle_min_rad: float,
+    angle_increment_rad: float,
+    beam_cos: npt.NDArray[np.float64],
+    beam_sin: npt.NDArray[np.float64],
+    range_max_m: float,
+    out: npt.NDArray[np.float64],
+) -> None:
+    """``cast_ranges_dirs`` over the whole world (``grid`` None) or ``cast_ranges_grid``:
+    numba compiles one of the two for each type of ``grid``."""
+    if grid is None:
+        cast_ranges_dirs(
+            segments, circles, ox_m, oy_m, yaw_rad, angle_min_rad, angle_increment_rad,
+            beam_cos, beam_sin, range_max_m, out,
+        )  # fmt: skip
+    else:
+        cast_ranges_grid(
+            segments, circles, grid, ox_m, oy_m, yaw_rad, angle_min_rad, angle_increment_rad,
+            beam_cos, beam_sin, range_max_m, out,
+        )  # fmt: skip
+
+
 @njit(cache=True, error_model="numpy")
 def scan_ranges(
     segments: npt.NDArray[np.float64],
@@ -924,29 +1067,22 @@ def scan_ranges(
     rng: np.random.Generator,
     true_m: npt.NDArray[np.float64],
     out: npt.NDArray[np.float64],
+    grid: SegmentGrid | None = None,
 ) -> None:
     """Everything ``Lidar.scan`` does, for compiled callers: the robot pose
     ``(x_m, y_m, yaw_rad)`` -> sensor pose -> true ranges (into the ``(n,)`` scratch
     ``true_m``) -> reported ranges with noise and dropouts (into ``(n,)`` ``out``).
+    Given the world's ``grid``, it casts with ``cast_ranges_grid`` (the same ranges).
 
     With the same arguments and generator state it writes exactly what
     ``Lidar(params).scan(world, pose, rng).ranges_m`` holds (``rng`` is not touched
     when ``noise_sigma_m`` and ``dropout_prob`` are 0).
     """
     ox, oy, oyaw = sensor_origin(x_m, y_m, yaw_rad, mount_x_m, mount_y_m, mount_yaw_rad)
-    cast_ranges_dirs(
-        segments,
-        circles,
-        ox,
-        oy,
-        oyaw,
-        angle_min_rad,
-        angle_increment_rad,
-        beam_cos,
-        beam_sin,
-        range_max_m,
-        true_m,
-    )
+    _cast(
+        segments, circles, grid, ox, oy, oyaw, angle_min_rad, angle_increment_rad,
+        beam_cos, beam_sin, range_max_m, true_m,
+    )  # fmt: skip
     finish_ranges_noisy(
         true_m,
         range_min_m,
@@ -1015,11 +1151,12 @@ def scan_ranges_drawn(
     normals: npt.NDArray[np.float64],
     uniforms: npt.NDArray[np.float64],
     out: npt.NDArray[np.float64],
+    grid: SegmentGrid | None = None,
 ) -> None:
     """``scan_ranges`` with the lidar's numbers packed (``settings``, see
     ``LidarParams.settings_vector``) and the noise drawn beforehand (``normals`` and
     ``uniforms`` as for ``finish_ranges_drawn``): the robot pose -> sensor pose -> true
-    ranges -> reported ranges, into the ``(n,)`` ``out``.
+    ranges -> reported ranges, into the ``(n,)`` ``out``; ``grid`` as for ``scan_ranges``.
 
     It is ``Lidar.scan``'s one compiled call: few arguments, and no ``Generator`` for
     numba to check on every call.
@@ -1027,19 +1164,10 @@ def scan_ranges_drawn(
     ox, oy, oyaw = sensor_origin(
         x_m, y_m, yaw_rad, settings[S_MOUNT_X], settings[S_MOUNT_Y], settings[S_MOUNT_YAW]
     )
-    cast_ranges_dirs(
-        segments,
-        circles,
-        ox,
-        oy,
-        oyaw,
-        settings[S_ANGLE_MIN],
-        settings[S_INC],
-        beam_cos,
-        beam_sin,
-        settings[S_RMAX],
-        out,
-    )
+    _cast(
+        segments, circles, grid, ox, oy, oyaw, settings[S_ANGLE_MIN], settings[S_INC],
+        beam_cos, beam_sin, settings[S_RMAX], out,
+    )  # fmt: skip
     finish_ranges_drawn(
         out,
         settings[S_RMIN],
@@ -1065,10 +1193,12 @@ def scan_ranges_many(
     normals: npt.NDArray[np.float64],
     uniforms: npt.NDArray[np.float64],
     out: npt.NDArray[np.float64],
+    grid: SegmentGrid | None = None,
 ) -> None:
     """``scan_ranges_drawn`` for each ``(P, 3)`` robot pose row ``x_m, y_m, yaw_rad`` into
     the rows of ``out`` (``(P, n)``), in one compiled loop; row ``p`` of ``normals`` and
-    ``uniforms`` (``(P, n)``, or ``(P, 0)`` when unused) is scan ``p``'s draws."""
+    ``uniforms`` (``(P, n)``, or ``(P, 0)`` when unused) is scan ``p``'s draws; ``grid``
+    as for ``scan_ranges``."""
     for p in range(poses.shape[0]):
         scan_ranges_drawn(
             segments,
@@ -1082,6 +1212,7 @@ def scan_ranges_many(
             normals[p],
             uniforms[p],
             out[p],
+            grid,
         )
 
 
@@ -1209,8 +1340,8 @@ class Lidar:
         self._noise = params.noise_sigma_m > 0.0
         self._dropout = params.dropout_prob > 0.0
         self._views = tuple(_readonly_view(a) for a in (beam_cos, beam_sin, self._settings))
-        # The last World scanned and writeable copies of its (read-only) arrays.
-        self._world_copy: tuple[Any, ...] = (None, None, None, None)
+        # The last World scanned, writeable copies of its (read-only) arrays, its grid.
+        self._world_copy: tuple[Any, ...] = (None, None, None, None, None)
         # Every scan of this lidar shares its metadata, checked once here by LaserScan;
         # ``scan`` copies these fields instead of checking them again on every call.
         self._scan_fields = dict(
@@ -1246,18 +1377,22 @@ class Lidar:
         and ``scan_ranges_many``."""
         return self._views[2]
 
-    def _world_arrays(self, world: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-        """``world_arrays(world)``, a ``World``'s as writeable copies made once per world
-        (its arrays are read-only and never change, so the copies stay equal to them)."""
+    def _world_arrays(self, world: Any) -> tuple[Any, ...]:
+        """``world_arrays(world)`` and the grid to cast with (None: the whole world); a
+        ``World``'s arrays as writeable copies made once per world (its arrays are
+        read-only and never change, so the copies stay equal to them)."""
         seg, circ = world_arrays(world)
         if not isinstance(world, World):
-            return seg, circ
+            return seg, circ, None
         last = self._world_copy
         if last[0] is seg and last[1] is circ:
-            return last[2], last[3]
-        last = (seg, circ, seg.copy(), circ.copy())
-        self._world_copy = last  # one assignment: a thread sees the old pair or the new
-        return last[2], last[3]
+            return last[2], last[3], last[4]
+        grid = None
+        if seg.shape[0] + circ.shape[0] > CULL_MIN_ITEMS and grid_cells(world.grid) > 1:
+            grid = world.grid
+        last = (seg, circ, seg.copy(), circ.copy(), grid)
+        self._world_copy = last  # one assignment: a thread sees the old one or the new
+        return last[2], last[3], last[4]
 
     def sensor_pose(self, pose: Any) -> Pose:
         """World-frame pose of the sensor for a robot at ``pose`` (mount offset applied)."""
@@ -1268,26 +1403,16 @@ class Lidar:
     def true_ranges(self, world: Any, pose: Any) -> npt.NDArray[np.float64]:
         """``(n,)`` distances in metres to the nearest hit per beam for a robot at
         ``pose``, ``inf`` where nothing is within ``range_max_m`` (no noise, no range_min)."""
-        seg, circ = world_arrays(world)
+        seg, circ, grid = self._world_arrays(world)
         o = self.sensor_pose(pose)
         q = self._params
-        if isinstance(world, World) and grid_cells(world.grid) > 1:
-            # Only what the world's grid lists within range: the same ranges, bit for bit.
-            seg, circ = disc_items(seg, circ, world.grid, o.x, o.y, q.range_max_m)
         out = np.empty(q.num_beams)
-        cast_ranges_dirs(
-            seg,
-            circ,
-            o.x,
-            o.y,
-            o.yaw,
-            q.angle_min_rad,
-            q.angle_increment_rad,
-            self._beam_cos,
-            self._beam_sin,
-            q.range_max_m,
-            out,
-        )
+        args = (o.x, o.y, o.yaw, q.angle_min_rad, q.angle_increment_rad, self._beam_cos,
+                self._beam_sin, q.range_max_m, out)  # fmt: skip
+        if grid is None:
+            cast_ranges_dirs(seg, circ, *args)
+        else:
+            cast_ranges_grid(seg, circ, grid, *args)
         return out
 
     def _check_rng(self, rng: Any) -> None:
@@ -1325,7 +1450,7 @@ class Lidar:
             ValueError: for a noisy lidar without ``rng``, a bad pose or a bad world.
         """
         x, y, yaw = _pose_xyz(pose)
-        seg, circ = self._world_arrays(world)
+        seg, circ, grid = self._world_arrays(world)
         n = self._params.num_beams
         normals = uniforms = _NO_DRAWS
         if self._noise or self._dropout:
@@ -1337,10 +1462,16 @@ class Lidar:
             if self._dropout:
                 uniforms = rng.random(n)  # type: ignore[union-attr]
         out = np.empty(n)
-        scan_ranges_drawn(
-            seg, circ, x, y, yaw, self._settings, self._beam_cos, self._beam_sin,
-            normals, uniforms, out,
-        )  # fmt: skip
+        if grid is None:
+            scan_ranges_drawn(
+                seg, circ, x, y, yaw, self._settings, self._beam_cos, self._beam_sin,
+                normals, uniforms, out,
+            )  # fmt: skip
+        else:
+            scan_ranges_drawn(
+                seg, circ, x, y, yaw, self._settings, self._beam_cos, self._beam_sin,
+                normals, uniforms, out, grid,
+            )  # fmt: skip
         if stamp_s is not None:
             if isinstance(stamp_s, float) and math.isfinite(stamp_s):
                 stamp_s = float(stamp_s)
@@ -1396,7 +1527,7 @@ class Lidar:
                 non-finite, a bad world, or an ``out`` of another shape or kind.
         """
         rows = _pose_rows(poses)
-        seg, circ = self._world_arrays(world)
+        seg, circ, grid = self._world_arrays(world)
         count, n = rows.shape[0], self._params.num_beams
         noise, dropout = self._noise, self._dropout
         if noise or dropout:
@@ -1420,9 +1551,11 @@ class Lidar:
             and out.flags.writeable
         ):
             raise ValueError(f"out must be a writeable C-contiguous float64 array of shape {(count, n)}")
-        scan_ranges_many(
-            seg, circ, rows, self._settings, self._beam_cos, self._beam_sin, normals, uniforms, out
-        )
+        args = (seg, circ, rows, self._settings, self._beam_cos, self._beam_sin, normals, uniforms)
+        if grid is None:
+            scan_ranges_many(*args, out)
+        else:
+            scan_ranges_many(*args, out, grid)
         return out
 
     def __repr__(self) -> str:
