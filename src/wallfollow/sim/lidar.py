@@ -1339,6 +1339,7 @@ class Lidar:
         self._settings = params.settings_vector()
         self._noise = params.noise_sigma_m > 0.0
         self._dropout = params.dropout_prob > 0.0
+        self._noisy = self._noise or self._dropout
         self._views = tuple(_readonly_view(a) for a in (beam_cos, beam_sin, self._settings))
         # The last World scanned, writeable copies of its (read-only) arrays, its grid.
         self._world_copy: tuple[Any, ...] = (None, None, None, None, None)
@@ -1450,10 +1451,14 @@ class Lidar:
             ValueError: for a noisy lidar without ``rng``, a bad pose or a bad world.
         """
         x, y, yaw = _pose_xyz(pose)
-        seg, circ, grid = self._world_arrays(world)
+        last = self._world_copy
+        if type(world) is World and world.segments is last[0] and world.circles is last[1]:
+            seg, circ, grid = last[2], last[3], last[4]  # the World scanned last, as is common
+        else:
+            seg, circ, grid = self._world_arrays(world)
         n = self._params.num_beams
         normals = uniforms = _NO_DRAWS
-        if self._noise or self._dropout:
+        if self._noisy:
             self._check_rng(rng)
             # numpy draws the variates (the stream numba's Generator reproduces on the
             # compiled path), so the compiled call takes plain arrays.
