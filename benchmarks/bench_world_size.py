@@ -2,7 +2,7 @@
 the plain loop and on the compiled episode, side by side in one process.
 
 Run: ``.venv/bin/python benchmarks/bench_world_size.py [--map MAP.yaml [--start X,Y,YAW]]
-[--duration 60] [--repeats 3]``
+[--duration 60] [--repeats 3] [--clock wall|cpu]``
 
 The setting is ``bench_sweep.py``'s: the paper's sensor (360 beams, 1 degree, 5 m, no
 noise) scanned every 0.1 s control step, the ideal robot of the paper's simulation, DVW
@@ -125,13 +125,16 @@ def _parse_start(text: str) -> tuple[float, float, float]:
 
 
 # ---------------------------------------------------------------------- timing
-def _median_rate(run: Callable[[], int], repeats: int) -> float:
-    """Median over ``repeats`` of steps / wall seconds of ``run()`` (returns its steps)."""
+def _median_rate(
+    run: Callable[[], int], repeats: int, clock: Callable[[], float] = time.perf_counter
+) -> float:
+    """Median over ``repeats`` of steps / seconds of ``run()`` (returns its steps), timed
+    by ``clock``."""
     rates = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         steps = run()
-        rates.append(steps / (time.perf_counter() - t0))
+        rates.append(steps / (clock() - t0))
     return statistics.median(rates)
 
 
@@ -177,7 +180,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--repeats", type=int, default=3, help="repeats per figure, median reported (default 3)"
     )
+    ap.add_argument(
+        "--clock",
+        choices=("wall", "cpu"),
+        default="wall",
+        help="time by wall clock (default) or by this process's CPU time, which a machine "
+        "shared with other jobs disturbs less",
+    )
     args = ap.parse_args(argv)
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
     if args.repeats < 1 or not args.duration > 0:
         ap.error("--repeats must be >= 1 and --duration > 0")
 
@@ -193,8 +204,8 @@ def main(argv: list[str] | None = None) -> int:
     rates = {}
     for world in (scene1, big):
         rates[world.name] = (
-            _median_rate(lambda w=world: _plain(w, args.duration), args.repeats),
-            _median_rate(lambda w=world: _fast(w, args.duration), args.repeats),
+            _median_rate(lambda w=world: _plain(w, args.duration), args.repeats, clock),
+            _median_rate(lambda w=world: _fast(w, args.duration), args.repeats, clock),
         )
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
     seg = big.segments
@@ -209,7 +220,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(
         f"  one {args.duration:g} s episode per run (the same trace on both paths), "
-        f"median of {args.repeats} runs"
+        f"median of {args.repeats} runs, {args.clock} time"
     )
     print(f"  {'world':<12} {'segments':>8} {'plain steps/s':>14} {'fast steps/s':>14}")
     for world in (scene1, big):
