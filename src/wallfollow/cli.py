@@ -215,7 +215,8 @@ def _add_run_parser(sub: Any) -> None:
                    help="controller name, see 'wallfollow controllers' (default: dvw)")
     p.add_argument("--params", default=None, metavar="PARAMS.yaml",
                    help="dvw and dvw-plus only: YAML mapping of DVWParams keys (SI units; *_deg keys for angles) "
-                        "applied on top of the profile (default: the paper's values)")
+                        "applied on top of the profile; for dvw-plus also 'strategies', the points it changes of "
+                        "its preset, as 'wallfollow tune' writes them (default: the paper's values)")
     p.add_argument("--profile", default="paper-sim", metavar="NAME", help=f"run profile (default: paper-sim). {profiles}")
     add_lidar_option(p)
     p.add_argument("--duration-s", type=float, default=DEFAULT_DURATION_S, metavar="S",

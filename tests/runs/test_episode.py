@@ -180,6 +180,28 @@ def test_strategies_reach_dvw_plus_only():
     assert err.value.field == "controller"
 
 
+def test_a_params_file_holds_dvw_plus_strategies(tmp_path):
+    from wallfollow.control.strategies import DVW_PLUS
+
+    path = tmp_path / "best.yaml"
+    path.write_text("fit_range_m: 1.8\nstrategies:\n  steer: {kind: fixed, k_d_per_m2: 2.5}\n", encoding="utf-8")
+    ep = resolve_episode("corridor", "dvw-plus", "paper-sim", params=path)
+    assert ep.dvw_params.fit_range_m == 1.8
+    assert ep.strategies.steer.k_d_per_m2 == 2.5
+    # The points the file does not name stay dvw-plus's, not the paper's.
+    assert ep.strategies.measure == DVW_PLUS.measure and ep.strategies.speed == DVW_PLUS.speed
+    path.write_text("strategies:\n  steer: {kind: fixed, k_d_per_m2: -1}\n", encoding="utf-8")
+    with pytest.raises(ConfigError) as err:
+        resolve_episode("corridor", "dvw-plus", "paper-sim", params=path)
+    assert (err.value.source, err.value.field) == (str(path), "strategies.steer.k_d_per_m2")
+    with pytest.raises(ConfigError) as err:
+        resolve_episode("corridor", "dvw", "paper-sim", params=path)
+    assert (err.value.source, err.value.field) == (str(path), "strategies")
+    with pytest.raises(ConfigError) as err:
+        resolve_episode("corridor", "dvw-plus", "paper-sim", params=path, strategies=DVW_PLUS)
+    assert err.value.field == "strategies"
+
+
 def test_the_runner_refuses_an_episode_without_a_controller():
     with pytest.raises(ConfigError) as err:
         run(resolve_episode("corridor", None, "paper-sim", duration_s=1.0))

@@ -148,13 +148,14 @@ def test_an_interrupted_trial_is_not_counted(tmp_path: Path) -> None:
         run_tune(worlds=["pillar"], profile="paper-sim", controller="dvw-plus", trials=3, out=out, on_trial=interrupt)
     r = run_tune(worlds=["pillar"], profile="paper-sim", controller="dvw-plus", trials=2, out=out)
     assert r.n_complete == 2 and r.n_run_now == 1  # trial 1 was lost, trial 2 replaced it
-    # dvw-plus's best: DVWParams keys for --params, its strategy numbers beside them.
-    from wallfollow.control.strategies import Strategies
-    from wallfollow.runs.spec import read_params_file
+    # dvw-plus's best: DVWParams keys and its strategies in one file that --params runs.
+    from wallfollow.runs.spec import read_params_file, resolve_episode
 
-    assert set(read_params_file(out / "best_params.yaml")) == {"fit_range_m", "front_clip_m"}
-    best = Strategies.from_dict(read_params_file(out / "best_strategies.yaml"))
-    assert best.steer.k_d_per_m2 == pytest.approx(r.best_params["steer.k_d_per_m2"])
+    best_file = out / "best_params.yaml"
+    assert set(read_params_file(best_file)) == {"fit_range_m", "front_clip_m", "strategies"}
+    episode = resolve_episode("pillar", "dvw-plus", "paper-sim", params=best_file)
+    assert episode.strategies.steer.k_d_per_m2 == pytest.approx(r.best_params["steer.k_d_per_m2"])
+    assert episode.dvw_params.fit_range_m == pytest.approx(r.best_params["fit_range_m"])
     states = [row["state"] for row in csv.DictReader(open(out / "trials.csv", encoding="utf-8"))]
     assert states == ["COMPLETE", "FAIL", "COMPLETE"]
     assert math.isfinite(r.best_value)

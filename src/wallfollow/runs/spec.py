@@ -20,7 +20,9 @@ Resolution rules (also in ``docs/reproduction.md``):
   defaults, then the profile's (``v_max_mps``, the robot's axle, the side, any
   overrides), then the caller's ``params`` mapping (e.g. a ``--params`` YAML); a
   ``DVWParams`` object is used as it is. ``dvw-plus`` also reads ``strategies`` (default
-  its preset). The baselines take neither (giving some is an error rather than being
+  its preset), given as an argument or as the ``strategies`` key of the ``params``
+  mapping (one file then holds a whole tuned ``dvw-plus``, as ``wallfollow tune``
+  writes it). The baselines take neither (giving some is an error rather than being
   silently ignored).
 * **range noise**: ``range_noise_sigma_m`` replaces the profile lidar's Gaussian range
   noise (``None`` keeps the profile's).
@@ -235,7 +237,9 @@ def _dvw_params(name: str | None, profile: Profile, side: str, params: Any, para
     raise ConfigError(f"expected DVWParams or a mapping, got {type(params).__name__}", field="params")
 
 
-def _strategies(name: str | None, strategies: Any) -> Any:
+def _strategies(name: str | None, strategies: Any, params_source: str | None = None) -> Any:
+    """The episode's ``Strategies``; ``params_source`` names the params file they came
+    from, whose errors then name the field as it is spelt there (``strategies.POINT...``)."""
     if name not in STRATEGY_CONTROLLERS:
         return None
     from ..control.strategies import DVW_PLUS, Strategies
@@ -245,8 +249,34 @@ def _strategies(name: str | None, strategies: Any) -> Any:
     if isinstance(strategies, Strategies):
         return strategies
     if isinstance(strategies, Mapping):
-        return Strategies.from_dict(strategies, source="strategies")
+        if params_source is None:
+            return Strategies.from_dict(strategies, source="strategies")
+        # A params file names the points it changes; the others stay dvw-plus's.
+        layered = {**DVW_PLUS.to_dict(), **strategies}
+        try:
+            return Strategies.from_dict(layered, source=params_source)
+        except ConfigError as err:
+            field = "strategies" if err.field is None else f"strategies.{err.field}"
+            raise ConfigError(err.message, source=params_source, field=field) from None
     raise ConfigError(f"expected Strategies or a mapping, got {type(strategies).__name__}", field="strategies")
+
+
+def _split_strategies(
+    name: str | None, params: Any, strategies: Any, params_source: str | None
+) -> tuple[Any, Any, str | None]:
+    """``(params, strategies, the params file they came from)`` with a ``strategies``
+    key of a ``params`` mapping moved out into the strategies."""
+    if not isinstance(params, Mapping) or "strategies" not in params:
+        return params, strategies, None
+    if name not in STRATEGY_CONTROLLERS:
+        raise ConfigError(
+            f"controller {name!r} composes no strategies (only {' and '.join(STRATEGY_CONTROLLERS)} does)",
+            source=params_source, field="strategies",
+        )  # fmt: skip
+    if strategies is not None:
+        raise ConfigError("strategies are given twice: in the params and as an argument", source=params_source, field="strategies")
+    rest = {k: v for k, v in params.items() if k != "strategies"}
+    return rest, params["strategies"], params_source or "params"
 
 
 def resolve_episode(
@@ -283,8 +313,11 @@ def resolve_episode(
         params: ``dvw`` / ``dvw-plus``: a ``DVWParams``, a mapping of ``DVWParams``
             keys applied on top of the profile (``params_source`` names its file in
             errors), or the path of a YAML file holding such a mapping; its
-            ``d_wall_m`` must lie below ``fit_range_m`` and the lidar's range.
-        strategies: ``dvw-plus``: a ``Strategies`` or its mapping form.
+            ``d_wall_m`` must lie below ``fit_range_m`` and the lidar's range. For
+            ``dvw-plus`` the mapping may hold ``strategies`` (the mapping form below);
+            each point given there replaces that point of the ``dvw-plus`` preset.
+        strategies: ``dvw-plus``: a ``Strategies`` or its mapping form
+            (``Strategies.from_dict``).
         range_noise_sigma_m: the lidar's Gaussian range noise, metres (>= 0), in place
             of the profile's; ``None`` keeps it.
         range_noise_set_by: who chose that noise (``"bench"``), named in brackets in
@@ -314,12 +347,13 @@ def resolve_episode(
             raise ConfigError(str(exc), field="start") from None
     if isinstance(params, (str, Path)):
         params, params_source = read_params_file(params), str(params)
+    params, strategies, strategies_file = _split_strategies(name, params, strategies, params_source)
     if not isinstance(world, World):
         world = load_world(str(world) if isinstance(world, Path) else world, unknown_is_free=unknown_is_free, start=start)
     run_side = _side(side, params, world)
     dvw_params = _dvw_params(name, prof, run_side, params, params_source)
     _check_wall_reach(dvw_params, prof, params_source)
-    chosen = _strategies(name, strategies)
+    chosen = _strategies(name, strategies, strategies_file)
     if start is None and world.start is None:
         raise ConfigError(f"world {world.name!r} has no start pose; give one", field="start")
     segments, circles = world_arrays(world)

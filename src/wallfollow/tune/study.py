@@ -11,8 +11,8 @@ Each trial's parameters are a ``DVWParams`` mapping (``SEARCH_SPACES``) on top o
 profile's, and for ``dvw-plus`` the numbers of its preset's strategies; ``d_wall_m``, ``r_safe_m`` and ``v_max_mps`` stay fixed, since the wall
 error is measured against ``d_wall_m`` and the others are the robot's safety radius
 and top speed, not controller choices. Outputs in ``OUT``: ``best_params.yaml``
-(``wallfollow run --params`` takes it), ``best_strategies.yaml`` when strategy numbers
-were searched, ``trials.csv``, ``objective.png`` and ``tune.json``.
+(``wallfollow run --params`` takes it; for ``dvw-plus`` it holds the tuned strategies
+under ``strategies``), ``trials.csv``, ``objective.png`` and ``tune.json``.
 """
 
 from __future__ import annotations
@@ -285,17 +285,12 @@ def write_outputs(study: Any, out_dir: Path, settings: Mapping[str, Any], optuna
             + f"--params {yaml_path.name}\n"
         )
         items, strategies_json = split_trial_params(settings["controller"], best.params)
-        yaml_path.write_text(header + yaml.safe_dump(dict(items), sort_keys=True), encoding="utf-8")
-        files.append(yaml_path)
+        best_params: dict[str, Any] = dict(items)
         if strategies_json:
-            strategies_path = out_dir / "best_strategies.yaml"
-            strategies_path.write_text(
-                f"# wallfollow tune: the strategies of trial {best.number} (Strategies.from_dict; the "
-                f"'strategies' of resolve_episode), with {yaml_path.name}\n"
-                + yaml.safe_dump(json.loads(strategies_json), sort_keys=True),
-                encoding="utf-8",
-            )
-            files.append(strategies_path)
+            # One file holds the whole tuned dvw-plus: ``--params`` reads its ``strategies``.
+            best_params["strategies"] = json.loads(strategies_json)
+        yaml_path.write_text(header + yaml.safe_dump(best_params, sort_keys=True), encoding="utf-8")
+        files.append(yaml_path)
     values = [(t.number, float(t.value)) for t in trials if t.value is not None]
     if values:
         from .plots import plot_objective
