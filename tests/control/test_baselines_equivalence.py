@@ -6,10 +6,12 @@ unstamped scans), and per step in closed-loop episodes.
 deliberate change to a baseline's law, and review the diff:
 ``PYTHONPATH=src .venv/bin/python tests/control/test_baselines_equivalence.py --write``.
 
-The line fit's sums and the fuzzy centroid's sums add in a fixed order, which may round
-differently from another order in the last bit; the per-scan comparison therefore
-allows ``ATOL`` and the closed-loop one ``TRACE_ATOL`` (the loop carries a last-bit
-difference forward, it does not amplify it on these episodes).
+The line fit's sums and the fuzzy centroid's sums add beam by beam (numpy adds
+pairwise and BLAS in its own blocks), so they may round differently in the last bit: the
+per-scan comparison allows ``ATOL``, the noiseless closed loops ``TRACE_ATOL``. Noise
+and slip make a closed loop sensitive to its last bits (a last-bit difference grows to
+about 1e-4 m in 60 s of ``scene2-noisy``), so that scenario keeps every mode exact and
+allows ``NOISY_TRACE_ATOL`` on the floats.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ RECORD = Path(__file__).with_suffix(".json")
 BASELINES = ("two-beam-pd", "fuzzy", "switching", "fsm")
 ATOL = 1e-12
 TRACE_ATOL = 1e-9
+NOISY_TRACE_ATOL = 1e-3
 
 LAYOUTS = {
     "360x1deg": LidarParams(),
@@ -211,10 +214,9 @@ def test_closed_loop_traces_match_the_record(name, scenario, record):
     got = scenario_record(name, scenario)
     assert got["end_reason"] == want["end_reason"]
     assert got["mode"] == want["mode"]
+    atol = NOISY_TRACE_ATOL if scenario == "scene2-noisy" else TRACE_ATOL
     for f in TRACE_FIELDS:
-        np.testing.assert_allclose(
-            got[f], want[f], rtol=0, atol=TRACE_ATOL, equal_nan=True, err_msg=f
-        )
+        np.testing.assert_allclose(got[f], want[f], rtol=0, atol=atol, equal_nan=True, err_msg=f)
 
 
 if __name__ == "__main__":

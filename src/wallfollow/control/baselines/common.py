@@ -19,13 +19,21 @@ read, shape ``(n,)`` metres:
 Sector reads skip unknown beams; a sector with no known beam reads ``NaN`` and each
 caller picks the conservative reading for its use (a front that is unknown is treated
 as blocked, so an error reading never makes a robot faster).
+
+**Same source, two paths.** Each baseline's step is a kernel: pure functions in the
+numba ``njit`` subset over the wall-side view, per-layout beam tables (index, cos and
+sin arrays of the sectors it reads, built once per lidar layout), a packed parameter
+vector (``P_*``), a float state vector (``S_*``) and an ``out`` vector (``O_*``). The
+controllers call the kernels as plain Python; the compiled episode
+(``wallfollow.runs.compiled``) compiles the same source with ``compile_kernel``.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+import types
+from collections.abc import Callable, Mapping, MutableSequence, Sequence
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
@@ -42,20 +50,49 @@ from ..protocol import Command
 __all__ = [
     "AXLE_RANGE_M",
     "CONTROL_PERIOD_RANGE_S",
+    "KERNEL",
     "MAX_PARAM_VALUE",
+    "OUT_SIZE",
+    "O_D_FRONT",
+    "O_MODE",
+    "O_V",
+    "O_W",
+    "P_CAP",
+    "P_COMMON",
+    "P_D_WALL",
+    "P_MIRROR",
+    "P_PERIOD",
+    "P_V_MAX",
+    "P_W_LAW",
+    "P_W_LIMIT",
+    "S_COMMON",
+    "S_LAST_STAMP",
     "BaselineParams",
     "CachedController",
-    "ScanView",
-    "SideWall",
+    "canonical_angles",
     "check_fraction",
     "check_less",
     "check_positive",
+    "compile_kernel",
+    "finish_command",
     "fit_side_wall",
     "front_clearance",
+    "larger",
     "nearest_known",
+    "pairwise_sum",
+    "sector_indices",
     "sector_min",
+    "sector_trig",
+    "smaller",
+    "step_time",
     "wall_side_ranges",
+    "wall_side_view",
+    "window_indices",
 ]
+
+FloatSeq = Sequence[float]
+IntSeq = Sequence[int]
+FloatBuf = MutableSequence[float]
 
 
 # ---------------------------------------------------------------------- parameter checks
@@ -146,6 +183,19 @@ class BaselineParams:
         in_range(self.axle_m, "axle_m", *AXLE_RANGE_M, unit=" m")
         in_range(self.control_period_s, "control_period_s", *CONTROL_PERIOD_RANGE_S, unit=" s")
 
+    def common_vector(self, law_w_max_radps: float) -> list[float]:
+        """The first ``P_COMMON`` entries of a baseline's packed parameters
+        (``to_vector()``), with the law's yaw-rate bound ``law_w_max_radps``."""
+        vec = [0.0] * P_COMMON
+        vec[P_MIRROR] = -side_sign(self.side)
+        vec[P_CAP] = self.range_cap_m
+        vec[P_V_MAX] = self.v_max_mps
+        vec[P_W_LAW] = law_w_max_radps
+        vec[P_W_LIMIT] = self.w_max_radps
+        vec[P_PERIOD] = self.control_period_s
+        vec[P_D_WALL] = self.d_wall_m
+        return vec
+
     @classmethod
     def valid_keys(cls) -> tuple[str, ...]:
         """The keys ``from_dict`` accepts: the fields, and ``*_deg`` for each ``*_rad``."""
@@ -189,83 +239,61 @@ class BaselineParams:
             raise ConfigError(err.message, source=source, field=field) from None
 
 
+# ---------------------------------------------------------------------- packed layouts
+#: Every baseline's packed parameters (``to_vector``) start with these; its own follow
+#: from ``P_COMMON``.
+P_MIRROR = 0  # +1.0 right wall, -1.0 left: canonical yaw rate -> command
+P_CAP = 1  # range_cap_m
+P_V_MAX = 2  # v_max_mps
+P_W_LAW = 3  # the law's yaw-rate bound, rad/s
+P_W_LIMIT = 4  # the drive's turn-rate limit w_max_radps (inf: none)
+P_PERIOD = 5  # control_period_s, the step time of unstamped scans
+P_D_WALL = 6  # d_wall_m
+P_COMMON = 7
+#: Every baseline's state starts with the stamp of the last scan (NaN: none, or an
+#: unstamped one); its own follow from ``S_COMMON``.
+S_LAST_STAMP = 0
+S_COMMON = 1
+#: What a step writes: the command and its diagnostics.
+O_V = 0  # forward speed, m/s
+O_W = 1  # yaw rate of the command (mirrored back to the followed side), rad/s
+O_MODE = 2  # index into the controller's ``mode_names``
+O_D_FRONT = 3  # the free distance ahead the law used, metres
+OUT_SIZE = 4
+
+
 # ---------------------------------------------------------------------- the scan, wall side
-class _Geometry:
-    """Canonical beam angles, their cos/sin and the beam masks of the sectors a
-    controller reads, recomputed only when the lidar's layout changes (``metadata_key``),
-    so a step costs a few array reductions and no trigonometry."""
-
-    def __init__(self, mirror: float) -> None:
-        self._mirror = mirror
-        self._key: tuple[float, float, int] | None = None
-        self.angles = self.cos = self.sin = np.zeros(0)
-        self._masks: dict[tuple[str, float, float], Any] = {}
-
-    def update(self, scan: LaserScan) -> None:
-        key = scan.metadata_key
-        if key != self._key:
-            raw = scan.angles_rad()
-            self.angles = self._mirror * ((raw + math.pi) % (2.0 * math.pi) - math.pi)
-            self.cos = np.cos(self.angles)
-            self.sin = np.sin(self.angles)
-            self._masks.clear()
-            self._key = key
-
-    def sector(self, lo_rad: float, hi_rad: float) -> npt.NDArray[np.bool_]:
-        """Beams with canonical angle in ``[lo_rad, hi_rad]``."""
-        key = ("sector", lo_rad, hi_rad)
-        mask = self._masks.get(key)
-        if mask is None:
-            mask = self._masks[key] = (self.angles >= lo_rad) & (self.angles <= hi_rad)
-        return mask
-
-    def sector_trig(
-        self, lo_rad: float, hi_rad: float
-    ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-        """Indices, cos and sin of the beams with canonical angle in ``[lo_rad, hi_rad]``."""
-        key = ("trig", lo_rad, hi_rad)
-        hit = self._masks.get(key)
-        if hit is None:
-            idx = np.flatnonzero(self.sector(lo_rad, hi_rad))
-            hit = self._masks[key] = (idx, self.cos[idx], self.sin[idx])
-        return hit  # type: ignore[return-value]
-
-    def window(self, centre_rad: float, half_width_rad: float) -> npt.NDArray[np.intp]:
-        """Indices of the beams within ``half_width_rad`` of ``centre_rad`` (angles
-        wrap), nearest first."""
-        key = ("window", centre_rad, half_width_rad)
-        idx = self._masks.get(key)
-        if idx is None:
-            d = np.abs((self.angles - centre_rad + math.pi) % (2.0 * math.pi) - math.pi)
-            inside = np.flatnonzero(d <= half_width_rad + 1e-9)
-            idx = self._masks[key] = inside[np.argsort(d[inside], kind="stable")]
-        return idx
+def canonical_angles(angle_min_rad: float, angle_increment_rad: float, num_beams: int, mirror: float) -> npt.NDArray[np.float64]:
+    """Shape ``(n,)`` canonical beam angles in ``[-pi, pi)`` (times ``mirror``) of a scan
+    with this layout."""
+    raw = angle_min_rad + angle_increment_rad * np.arange(num_beams)
+    return mirror * ((raw + math.pi) % (2.0 * math.pi) - math.pi)
 
 
-@dataclass(frozen=True, eq=False)
-class ScanView:
-    """One scan seen from the wall side.
+def sector_indices(angles_rad: npt.NDArray[np.float64], lo_rad: float, hi_rad: float) -> npt.NDArray[np.int64]:
+    """Indices of the beams with canonical angle in ``[lo_rad, hi_rad]``, in beam order."""
+    return np.flatnonzero((angles_rad >= lo_rad) & (angles_rad <= hi_rad)).astype(np.int64)
 
-    Attributes:
-        ranges_m: shape ``(n,)`` ranges after the REP 117 mapping of the module
-            docstring (``NaN`` = unknown), metres.
-        cap_m: the no-return range, metres.
-        geometry: the beams' canonical angles (``angles``, in ``[-pi, pi)``, wall side
-            negative), ``cos``, ``sin`` and cached sector masks.
-    """
 
-    ranges_m: npt.NDArray[np.float64]
-    cap_m: float
-    geometry: _Geometry
+def window_indices(angles_rad: npt.NDArray[np.float64], centre_rad: float, half_width_rad: float) -> npt.NDArray[np.int64]:
+    """Indices of the beams within ``half_width_rad`` of ``centre_rad`` (angles wrap),
+    nearest first."""
+    d = np.abs((angles_rad - centre_rad + math.pi) % (2.0 * math.pi) - math.pi)
+    inside = np.flatnonzero(d <= half_width_rad + 1e-9)
+    return inside[np.argsort(d[inside], kind="stable")].astype(np.int64)
 
-    @property
-    def angles_rad(self) -> npt.NDArray[np.float64]:
-        """Shape ``(n,)`` canonical beam angles, radians."""
-        return self.geometry.angles
+
+def sector_trig(
+    angles_rad: npt.NDArray[np.float64], lo_rad: float, hi_rad: float
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """``sector_indices`` and the cos and sin of those beams' canonical angles."""
+    idx = sector_indices(angles_rad, lo_rad, hi_rad)
+    return idx, np.cos(angles_rad)[idx], np.sin(angles_rad)[idx]
 
 
 def wall_side_ranges(scan: LaserScan, cap_m: float) -> npt.NDArray[np.float64]:
-    """The REP 117 mapping of the module docstring, shape ``(n,)`` metres."""
+    """The REP 117 mapping of the module docstring, shape ``(n,)`` metres (``numpy``,
+    for the Python controllers; ``wall_side_view`` is the same map as a loop)."""
     r = scan.ranges_m
     valid = scan.valid_mask()
     out = np.where(valid, np.minimum(r, cap_m), np.nan)
@@ -274,153 +302,309 @@ def wall_side_ranges(scan: LaserScan, cap_m: float) -> npt.NDArray[np.float64]:
     return out
 
 
-def sector_min(view: ScanView, lo_rad: float, hi_rad: float) -> float:
-    """Smallest known range of the beams with canonical angle in ``[lo_rad, hi_rad]``,
-    metres; ``NaN`` when no beam there is known (or none lies in the sector)."""
-    sel = view.ranges_m[view.geometry.sector(lo_rad, hi_rad)]
-    return float(np.fmin.reduce(sel)) if sel.size else math.nan  # fmin skips NaN
+# ---------------------------------------------------------------------- kernel functions
+# Pure functions in the numba ``njit`` subset (floats, ints, flat sequences: numpy arrays
+# on the compiled path, lists in the Python controllers), so the compiled episode
+# (``wallfollow.runs.compiled``) and the controllers run the same source.
+def smaller(a: float, b: float) -> float:
+    """Python's ``min(a, b)``: ``a`` unless ``b < a`` (so signed zeros and NaN come out
+    as they do in Python)."""
+    return b if b < a else a
 
 
-def nearest_known(view: ScanView, angle_rad: float, half_width_rad: float) -> float:
-    """The range of the known beam nearest ``angle_rad`` (canonical) within
-    ``half_width_rad``, metres, or ``NaN``: the beam at that angle, or a neighbour when
-    it has dropped out."""
-    r = view.ranges_m[view.geometry.window(angle_rad, half_width_rad)]
-    known = np.flatnonzero(~np.isnan(r))
-    return float(r[known[0]]) if known.size else math.nan
+def larger(a: float, b: float) -> float:
+    """Python's ``max(a, b)``: ``a`` unless ``b > a``."""
+    return b if b > a else a
 
 
-def front_clearance(view: ScanView, half_width_m: float) -> float:
+def pairwise_sum(values: FloatSeq, start: int, n: int) -> float:
+    """``sum(values[start:start + n])`` added in numpy's order (pairwise in blocks of at
+    most 128, 8 accumulators per block), so that a sum that nearly cancels comes out as
+    ``numpy.sum`` gives it (a mean's sign, a centroid of a symmetric set)."""
+    if n < 8:
+        res = 0.0
+        for i in range(start, start + n):
+            res += values[i]
+        return res
+    if n <= 128:
+        r0 = values[start]
+        r1 = values[start + 1]
+        r2 = values[start + 2]
+        r3 = values[start + 3]
+        r4 = values[start + 4]
+        r5 = values[start + 5]
+        r6 = values[start + 6]
+        r7 = values[start + 7]
+        i = 8
+        while i < n - n % 8:
+            r0 += values[start + i]
+            r1 += values[start + i + 1]
+            r2 += values[start + i + 2]
+            r3 += values[start + i + 3]
+            r4 += values[start + i + 4]
+            r5 += values[start + i + 5]
+            r6 += values[start + i + 6]
+            r7 += values[start + i + 7]
+            i += 8
+        res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while i < n:
+            res += values[start + i]
+            i += 1
+        return res
+    n2 = n // 2
+    n2 -= n2 % 8
+    return pairwise_sum(values, start, n2) + pairwise_sum(values, start + n2, n - n2)
+
+
+def wall_side_view(ranges: FloatSeq, range_min_m: float, range_max_m: float, cap_m: float, view: FloatBuf) -> None:
+    """``wall_side_ranges`` of ``ranges`` into ``view`` (the same map, beam by beam)."""
+    for i in range(len(ranges)):
+        r = ranges[i]
+        if r == math.inf:
+            view[i] = cap_m
+        elif r == -math.inf:
+            view[i] = range_min_m
+        elif range_min_m <= r <= range_max_m:
+            view[i] = r if r < cap_m else cap_m
+        else:
+            view[i] = math.nan
+
+
+def sector_min(view: FloatSeq, idx: IntSeq) -> float:
+    """Smallest known range of the beams ``idx`` (``sector_indices``), metres; ``NaN``
+    when none of them is known (or there is none)."""
+    best = math.nan
+    for k in range(len(idx)):
+        r = view[idx[k]]
+        if r == r and not best <= r:  # the first known range, then any smaller one
+            best = r
+    return best
+
+
+def nearest_known(view: FloatSeq, idx: IntSeq) -> float:
+    """The range of the first known beam of ``idx`` (``window_indices``: nearest the
+    window's centre first), metres, or ``NaN``: the beam at that angle, or a neighbour
+    when it has dropped out."""
+    for k in range(len(idx)):
+        r = view[idx[k]]
+        if r == r:
+            return r
+    return math.nan
+
+
+def front_clearance(view: FloatSeq, idx: IntSeq, cos: FloatSeq, sin: FloatSeq, half_width_m: float, cap_m: float) -> float:
     """Free distance straight ahead, metres: the smallest ``x = r cos a`` of the known
-    beams ahead (``|a| < 90 deg``) whose endpoint lies in the lane ``|y| <= half_width_m``
-    the robot sweeps when driving straight. ``cap_m`` when nothing nearer than the cap
-    is in the lane, ``0`` when every beam ahead is unknown (an unknown front counts as
-    blocked)."""
-    g = view.geometry
-    ahead = g.sector(-0.5 * math.pi + 1e-9, 0.5 * math.pi - 1e-9)
-    r = view.ranges_m[ahead]
-    if np.isnan(r).all():
+    beams ahead (``idx``, ``cos``, ``sin``: ``sector_trig`` of ``|a| < 90 deg``) whose
+    endpoint lies in the lane ``|y| <= half_width_m`` the robot sweeps when driving
+    straight. ``cap_m`` when nothing nearer than the cap is in the lane, ``0`` when
+    every beam ahead is unknown (an unknown front counts as blocked)."""
+    known = False
+    in_lane = False
+    best = 0.0
+    for k in range(len(idx)):
+        r = view[idx[k]]
+        if r != r:
+            continue
+        known = True
+        # Capped beams are free as far as we look.
+        if abs(r * sin[k]) <= half_width_m and r < cap_m:
+            x = r * cos[k]
+            if not in_lane or x < best:
+                best = x
+            in_lane = True
+    if not known:
         return 0.0
-    with np.errstate(invalid="ignore"):
-        # False for unknown beams and for capped ones (free as far as we look).
-        in_lane = (np.abs(r * g.sin[ahead]) <= half_width_m) & (r < view.cap_m)
-    if not in_lane.any():
-        return view.cap_m
-    return float((r * g.cos[ahead])[in_lane].min())
-
-
-@dataclass(frozen=True)
-class SideWall:
-    """A straight line fitted through the wall-side points, canonical robot frame.
-
-    Attributes:
-        distance_m: perpendicular distance from the robot (the scan origin) to the line.
-        angle_rad: the line's direction relative to the heading in ``(-pi/2, pi/2]``,
-            positive when the wall closes in ahead (the robot heads into a right wall and
-            must turn left), like ``VirtualWall.angle_rad``.
-        num_points: how many points were fitted.
-        residual_m: RMS perpendicular distance of the points to the line.
-    """
-
-    distance_m: float
-    angle_rad: float
-    num_points: int
-    residual_m: float
+    return best if in_lane else cap_m
 
 
 def fit_side_wall(
-    view: ScanView, lo_rad: float, hi_rad: float, max_range_m: float, min_points: int = 3
-) -> SideWall | None:
-    """Total-least-squares line through the known points with canonical angle in
-    ``[lo_rad, hi_rad]`` and range below both ``max_range_m`` and the cap (orthogonal
-    regression, so a wall at any angle to the heading fits as well as a parallel one).
+    view: FloatSeq, idx: IntSeq, cos: FloatSeq, sin: FloatSeq, max_range_m: float, min_points: int
+) -> tuple[bool, float, float, int, float]:
+    """Total-least-squares line through the known points of the beams ``idx`` (with
+    ``cos``, ``sin``: ``sector_trig``) with range below ``max_range_m`` (orthogonal
+    regression, so a wall at any angle to the heading fits as well as a parallel one);
+    callers pass ``min(max range, cap)``, so capped beams (no return) are not wall.
 
-    Returns ``None`` with fewer than ``min_points`` points.
+    Returns:
+        ``(ok, distance_m, angle_rad, num_points, residual_m)``: ``ok`` is False (and the
+        rest NaN / 0) with fewer than ``max(min_points, 2)`` points. ``distance_m`` is
+        the robot's perpendicular distance to the line, ``angle_rad`` the line's
+        direction relative to the heading in ``(-pi/2, pi/2]``, positive when the wall
+        closes in ahead (the robot heads into a right wall and must turn left), like
+        ``VirtualWall.angle_rad``; ``residual_m`` the RMS perpendicular distance.
     """
-    idx, cos, sin = view.geometry.sector_trig(lo_rad, hi_rad)
-    r = view.ranges_m[idx]
-    with np.errstate(invalid="ignore"):
-        near = r < min(max_range_m, view.cap_m)  # not unknown, not capped (no return)
-    n = int(np.count_nonzero(near))
-    if n < max(min_points, 2):
-        return None
-    r = r[near]
-    x = r * cos[near]
-    y = r * sin[near]
+    n = 0
+    sx = 0.0
+    sy = 0.0
+    sxx_raw = 0.0
+    syy_raw = 0.0
+    sxy_raw = 0.0
+    for k in range(len(idx)):
+        r = view[idx[k]]
+        if r < max_range_m:  # False for unknown beams
+            x = r * cos[k]
+            y = r * sin[k]
+            n += 1
+            sx += x
+            sy += y
+            sxx_raw += x * x
+            syy_raw += y * y
+            sxy_raw += x * y
+    if n < min_points or n < 2:
+        return False, math.nan, math.nan, n, math.nan
     # Centred second moments from raw sums (ranges are metres, so no cancellation worth
-    # the extra passes of centring first).
-    sx, sy = float(x.sum()), float(y.sum())
-    mx, my = sx / n, sy / n
-    sxx = max(float(x @ x) - sx * mx, 0.0)
-    syy = max(float(y @ y) - sy * my, 0.0)
-    sxy = float(x @ y) - sx * my
+    # a second pass of centring first).
+    mx = sx / n
+    my = sy / n
+    sxx = larger(sxx_raw - sx * mx, 0.0)
+    syy = larger(syy_raw - sy * my, 0.0)
+    sxy = sxy_raw - sx * my
     # The principal axis of the points, in (-pi/2, pi/2]: with the wall on the right a
     # line rising ahead closes in on the robot, hence the VirtualWall sign convention.
     direction = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
     distance = abs(math.cos(direction) * my - math.sin(direction) * mx)
     # The scatter matrix's smaller eigenvalue is the sum of squared perpendicular residuals.
     half_trace = 0.5 * (sxx + syy)
-    lam_min = max(half_trace - math.hypot(0.5 * (sxx - syy), sxy), 0.0)
-    residual = math.sqrt(lam_min / n)
-    return SideWall(distance, direction, n, residual)
+    lam_min = larger(half_trace - math.hypot(0.5 * (sxx - syy), sxy), 0.0)
+    return True, distance, direction, n, math.sqrt(lam_min / n)
+
+
+def step_time(stamp_s: float, state: FloatBuf, period_s: float) -> float:
+    """The step time of a new scan stamped ``stamp_s`` (NaN: unstamped), seconds: the
+    time since the last scan's stamp when both have one and it grew, else ``period_s``;
+    remembers the stamp in ``state``."""
+    last = state[S_LAST_STAMP]
+    state[S_LAST_STAMP] = stamp_s
+    if stamp_s > last:  # False when either is NaN
+        return stamp_s - last
+    return period_s
+
+
+def finish_command(v: float, w: float, mode: int, d_front_m: float, params: FloatSeq, out: FloatBuf) -> None:
+    """Write a law's canonical ``(v, w)`` into ``out``: within ``0 <= v <= v_max`` and
+    ``|w| <= `` the law's bound (the laws are finite by construction; the clamps make
+    the contract explicit whatever a future edit does), through the drive's turn-rate
+    limit (``limit_turn_rate``), ``w`` mirrored to the followed side."""
+    v = smaller(larger(v, 0.0), params[P_V_MAX]) if math.isfinite(v) else 0.0
+    w_law = params[P_W_LAW]
+    w = smaller(larger(w, -w_law), w_law) if math.isfinite(w) else 0.0
+    v, w = limit_turn_rate(v, w, params[P_W_LIMIT])
+    out[O_V] = v
+    out[O_W] = params[P_MIRROR] * w
+    out[O_MODE] = mode
+    out[O_D_FRONT] = d_front_m
+
+
+#: The kernel functions above, callees before callers.
+KERNEL = ("smaller", "larger", "pairwise_sum", "wall_side_view", "sector_min", "nearest_known", "front_clearance",
+          "fit_side_wall", "step_time", "finish_command")  # fmt: skip
+
+
+def compile_kernel(jit: Callable[[Callable[..., Any]], Any], module_globals: dict[str, Any], names: Sequence[str]) -> types.SimpleNamespace:
+    """Compile kernel functions with ``jit`` (e.g. ``numba.njit``) from their source.
+
+    Like ``dvw_core.compile_core``: each function named in ``names`` (callees before
+    callers) is cloned from ``module_globals`` (a baseline module's ``globals()``) into
+    a namespace in which every kernel name, this module's ``KERNEL`` and
+    ``limit_turn_rate`` included, refers to its compiled version, so compiled callers
+    call compiled callees; the modules' own functions stay plain Python.
+
+    Returns:
+        A namespace with one attribute per compiled function (``KERNEL``'s and ``names``).
+    """
+    compiled: dict[str, Any] = {"limit_turn_rate": jit(limit_turn_rate)}
+    for source, kernel in ((globals(), KERNEL), (module_globals, names)):
+        namespace = {**source, **compiled}
+        for name in kernel:
+            if name in compiled:
+                continue
+            original = source[name]
+            clone = types.FunctionType(
+                original.__code__, namespace, original.__name__, original.__defaults__, original.__closure__
+            )
+            clone.__qualname__ = original.__qualname__
+            clone.__module__ = original.__module__
+            clone.__doc__ = original.__doc__
+            compiled[name] = namespace[name] = jit(clone)
+    return types.SimpleNamespace(**compiled)
 
 
 # ---------------------------------------------------------------------- the controller base
-class CachedController:
-    """Base of the baselines: the canonical view, the same-scan cache and the step time.
+def _as_lists(tables: Any) -> Any:
+    """``tables`` (arrays, tuples of them) as lists, which plain Python indexes faster."""
+    if isinstance(tables, tuple):
+        return tuple(_as_lists(t) for t in tables)
+    return tables.tolist()
 
-    Built from the controller's ``BaselineParams`` and the yaw-rate bound of its law;
-    every command then passes the drive's turn-rate limit (``BaselineParams.w_max_radps``).
+
+class CachedController:
+    """Base of the baselines: the wall-side view, the same-scan cache, the step time.
+
+    A subclass sets ``mode_names`` and ``kernel`` (its module's step function as a
+    ``staticmethod``, called
+    as ``kernel(view, stamp_s, tables, params, state, out)`` on the wall-side view of a
+    new scan; it writes ``out`` through ``finish_command``) and implements
+    ``kernel_tables`` (the per-layout beam tables its kernel reads) and, where its law has
+    state, ``initial_state``; ``params`` is its parameters (``to_vector()`` packs them). The compiled episode calls the same kernel
+    with the same tables, vector and state (``wallfollow.runs.compiled``).
 
     ``compute_command`` returns the previous command unchanged when it is given the very
     scan it saw last (a lidar slower than the control loop), so derivative terms and
-    state machines advance once per *new* scan. Subclasses implement ``_compute(view,
-    dt_s)`` in the canonical frame and return ``(v_mps, w_radps, mode, d_front_m)``.
-    The step time ``dt_s`` comes from the scans' ``stamp_s`` when both have one and it
-    grew, else from ``control_period_s``.
+    state machines advance once per *new* scan.
     """
 
-    def __init__(self, params: BaselineParams, law_w_max_radps: float) -> None:
-        # Canonical = right wall: the mirror is +1 for a right wall, -1 for a left.
-        self._mirror = -side_sign(params.side)
-        self._cap_m = params.range_cap_m
-        self._axle_m = params.axle_m
-        self._v_max = params.v_max_mps
-        self._w_max = law_w_max_radps
-        self._w_limit = params.w_max_radps
-        self._period_s = params.control_period_s
-        self._geometry = _Geometry(self._mirror)
+    mode_names: tuple[str, ...] = ()
+    kernel: Callable[..., None]
+    #: The length of the kernel's ``out`` vector.
+    out_size: int = OUT_SIZE
+    params: Any
+
+    def __init__(self, params: Any) -> None:
+        self.params = params
+        self._mirror = -side_sign(params.side)  # canonical = right wall
+        self._pvec = self.params.to_vector().tolist()
+        self._state = self.initial_state().tolist()
+        self._out = [0.0] * self.out_size
+        self._key: tuple[float, float, int] | None = None
+        self._tables: tuple[list[Any], ...] = ()
         self._last_scan: LaserScan | None = None
         self._last_cmd: Command | None = None
-        self._last_stamp_s: float | None = None
 
     def reset(self) -> None:
-        """Forget the cached scan and command (subclasses also clear their own state)."""
+        """Forget the cached scan and command and the law's state."""
+        self._state = self.initial_state().tolist()
         self._last_scan = None
         self._last_cmd = None
-        self._last_stamp_s = None
 
-    def view(self, scan: LaserScan) -> ScanView:
-        """The wall-side view of ``scan`` (see the module docstring)."""
-        self._geometry.update(scan)
-        return ScanView(wall_side_ranges(scan, self._cap_m), self._cap_m, self._geometry)
+    def initial_state(self) -> npt.NDArray[np.float64]:
+        """The kernel's state after a reset (no scan seen yet)."""
+        state = np.zeros(S_COMMON)
+        state[S_LAST_STAMP] = math.nan
+        return state
+
+    def kernel_tables(self, angle_min_rad: float, angle_increment_rad: float, num_beams: int) -> tuple[npt.NDArray[Any], ...]:
+        """The beam tables the kernel reads for scans with this layout."""
+        raise NotImplementedError
+
+    def canonical_angles(self, angle_min_rad: float, angle_increment_rad: float, num_beams: int) -> npt.NDArray[np.float64]:
+        """``canonical_angles`` of this layout for the followed side."""
+        return canonical_angles(angle_min_rad, angle_increment_rad, num_beams, self._mirror)
 
     def compute_command(self, scan: LaserScan) -> Command:
         if scan is self._last_scan and self._last_cmd is not None:
             return self._last_cmd
-        dt_s = self._period_s
-        stamp = scan.stamp_s
-        if stamp is not None and self._last_stamp_s is not None and stamp > self._last_stamp_s:
-            dt_s = stamp - self._last_stamp_s
-        v, w, mode, d_front = self._compute(self.view(scan), dt_s)
-        # The laws are finite by construction; the clamps make the contract explicit
-        # (0 <= v <= v_max, |w| <= w_max) whatever a future edit does.
-        v = min(max(v, 0.0), self._v_max) if math.isfinite(v) else 0.0
-        w = min(max(w, -self._w_max), self._w_max) if math.isfinite(w) else 0.0
-        v, w = limit_turn_rate(v, w, self._w_limit)
-        cmd = Command.from_v_w(v, self._mirror * w, self._axle_m, mode, d_front_m=d_front)
-        self._last_scan, self._last_cmd, self._last_stamp_s = scan, cmd, stamp
+        key = scan.metadata_key
+        if key != self._key:
+            self._tables = _as_lists(self.kernel_tables(*key))
+            self._key = key
+        stamp = math.nan if scan.stamp_s is None else scan.stamp_s
+        out = self._out
+        self.kernel(
+            wall_side_ranges(scan, self.params.range_cap_m).tolist(), stamp, self._tables, self._pvec,
+            self._state, out,
+        )  # fmt: skip
+        cmd = Command.from_v_w(
+            out[O_V], out[O_W], self.params.axle_m, self.mode_names[int(out[O_MODE])], d_front_m=out[O_D_FRONT]
+        )
+        self._last_scan, self._last_cmd = scan, cmd
         return cmd
-
-    def _compute(self, view: ScanView, dt_s: float) -> tuple[float, float, str, float]:
-        raise NotImplementedError

@@ -41,20 +41,51 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
 
 from .common import (
+    P_CAP,
+    P_COMMON,
+    P_D_WALL,
+    P_V_MAX,
+    P_W_LAW,
+    S_COMMON,
     BaselineParams,
     CachedController,
-    ScanView,
+    FloatBuf,
+    FloatSeq,
     check_fraction,
     check_less,
     check_positive,
+    compile_kernel,
+    finish_command,
+    larger,
+    sector_indices,
     sector_min,
+    smaller,
 )
 
-__all__ = ["FSMController", "FSMParams"]
+__all__ = ["MODE_NAMES", "FSMController", "FSMParams", "compile_core", "fsm_step"]
 
 _HALF_SECTOR = math.radians(15.0)
+
+MODE_NAMES = ("follow", "inner-corner", "outer-corner", "find-wall")
+FOLLOW, INNER, OUTER, FIND = range(4)
+
+#: The ``FSMParams`` fields packed after the common ones, at ``P_COMMON + i``.
+_PACKED = ("k_dist_radps_per_m", "k_angle_radps_per_m", "stop_m", "inner_enter_m", "inner_exit_m",
+           "found_m", "lost_m", "find_speed", "turn_speed", "outer_speed", "outer_radius_m")  # fmt: skip
+(P_K_DIST, P_K_ANGLE, P_STOP, P_INNER_ENTER, P_INNER_EXIT, P_FOUND, P_LOST, P_FIND_SPEED,
+ P_TURN_SPEED, P_OUTER_SPEED, P_OUTER_RADIUS) = range(P_COMMON, P_COMMON + len(_PACKED))  # fmt: skip
+# State: the FSM's state, an index into MODE_NAMES.
+S_STATE = S_COMMON
+STATE_SIZE = S_COMMON + 1
+# Tables: the sectors F, FR, R60, R (R90), R120 (``FSMController.kernel_tables``).
+T_F, T_FR, T_R60, T_R90, T_R120 = range(5)
+_SECTOR_CENTRES_DEG = (0.0, -30.0, -60.0, -90.0, -120.0)
 
 
 @dataclass(frozen=True)
@@ -105,6 +136,71 @@ class FSMParams(BaselineParams):
         check_less(self, "inner_enter_m", "inner_exit_m")
         check_less(self, "found_m", "lost_m")
 
+    def to_vector(self) -> npt.NDArray[np.float64]:
+        """The kernel's packed parameters (``P_*``)."""
+        return np.array(self.common_vector(self.law_w_max_radps) + [getattr(self, f) for f in _PACKED])
+
+
+def sector_or(view: FloatSeq, idx: Any, unknown: float) -> float:
+    """``sector_min`` of the sector ``idx``, ``unknown`` when it reads nothing."""
+    r = sector_min(view, idx)
+    return unknown if r != r else r
+
+
+def next_state(state: int, front: float, front_right: float, side: float, params: FloatSeq) -> int:
+    """The transition rules of the module docstring."""
+    stop = params[P_STOP]
+    if front < stop or front_right < stop:
+        return INNER
+    if state == INNER:
+        done = front > params[P_INNER_EXIT] and front_right > params[P_D_WALL]
+        return FOLLOW if done else INNER
+    if front < params[P_INNER_ENTER]:
+        return INNER
+    if state == FOLLOW:
+        if front_right < params[P_D_WALL]:
+            return INNER
+        return OUTER if side > params[P_LOST] else FOLLOW
+    # find-wall and outer-corner both end when a wall is found on the side.
+    return FOLLOW if side < params[P_FOUND] else state
+
+
+def fsm_step(view: FloatSeq, stamp_s: float, tables: Any, params: FloatSeq, state: FloatBuf, out: FloatBuf) -> None:
+    """One step of the FSM of the module docstring on the wall-side view of a new scan
+    (``common.CachedController`` describes the arguments)."""
+    cap = params[P_CAP]
+    front = sector_or(view, tables[T_F], 0.0)
+    front_right = sector_or(view, tables[T_FR], 0.0)
+    r60 = sector_or(view, tables[T_R60], cap)
+    r90 = sector_or(view, tables[T_R90], cap)
+    r120 = sector_or(view, tables[T_R120], cap)
+    side = smaller(smaller(r60, r90), r120)
+    s = next_state(int(state[S_STATE]), front, front_right, side, params)
+    state[S_STATE] = s
+    v_max = params[P_V_MAX]
+    w_law = params[P_W_LAW]
+    if s == INNER:
+        v = 0.0 if smaller(front, front_right) < params[P_STOP] else params[P_TURN_SPEED] * v_max
+        finish_command(v, w_law, s, front, params, out)
+    elif s == OUTER:
+        v = params[P_OUTER_SPEED] * v_max
+        finish_command(v, -smaller(v / params[P_OUTER_RADIUS], w_law), s, front, params, out)
+    elif s == FIND:
+        finish_command(params[P_FIND_SPEED] * v_max, 0.0, s, front, params, out)
+    else:
+        w = params[P_K_DIST] * (params[P_D_WALL] - side) + params[P_K_ANGLE] * (r120 - r60)
+        w = smaller(larger(w, -w_law), w_law)
+        v = v_max if abs(w) < 0.5 * w_law else 0.5 * v_max
+        finish_command(v, w, s, front, params, out)
+
+
+_KERNEL = ("sector_or", "next_state", "fsm_step")
+
+
+def compile_core(jit: Any) -> Any:
+    """``fsm_step`` and its callees compiled with ``jit`` (``common.compile_kernel``)."""
+    return compile_kernel(jit, globals(), _KERNEL)
+
 
 class FSMController(CachedController):
     """The sector FSM of the module docstring behind the ``Controller`` protocol.
@@ -112,58 +208,25 @@ class FSMController(CachedController):
     ``state`` (the current state name) is public for inspection.
     """
 
-    mode_names: tuple[str, ...] = ("follow", "inner-corner", "outer-corner", "find-wall")
+    mode_names: tuple[str, ...] = MODE_NAMES
+    kernel = staticmethod(fsm_step)
 
     def __init__(self, params: FSMParams | None = None) -> None:
-        self.params = p = params if params is not None else FSMParams()
-        super().__init__(p, p.law_w_max_radps)
-        self.state = "find-wall"
+        super().__init__(params if params is not None else FSMParams())
 
-    def reset(self) -> None:
-        super().reset()
-        self.state = "find-wall"
+    @property
+    def state(self) -> str:
+        """The FSM's current state."""
+        return MODE_NAMES[int(self._state[S_STATE])]
 
-    def _sector(self, view: ScanView, centre_deg: float, unknown: float) -> float:
-        c = math.radians(centre_deg)
-        r = sector_min(view, c - _HALF_SECTOR, c + _HALF_SECTOR)
-        return unknown if math.isnan(r) else r
+    def initial_state(self) -> npt.NDArray[np.float64]:
+        state = np.full(STATE_SIZE, math.nan)
+        state[S_STATE] = FIND
+        return state
 
-    def _next_state(self, front: float, front_right: float, side: float) -> str:
-        p, state = self.params, self.state
-        if front < p.stop_m or front_right < p.stop_m:
-            return "inner-corner"
-        if state == "inner-corner":
-            done = front > p.inner_exit_m and front_right > p.d_wall_m
-            return "follow" if done else "inner-corner"
-        if front < p.inner_enter_m:
-            return "inner-corner"
-        if state == "follow":
-            if front_right < p.d_wall_m:
-                return "inner-corner"
-            return "outer-corner" if side > p.lost_m else "follow"
-        # find-wall and outer-corner both end when a wall is found on the side.
-        return "follow" if side < p.found_m else state
-
-    def _compute(self, view: ScanView, dt_s: float) -> tuple[float, float, str, float]:
-        p = self.params
-        cap = view.cap_m
-        front = self._sector(view, 0.0, 0.0)
-        front_right = self._sector(view, -30.0, 0.0)
-        r60 = self._sector(view, -60.0, cap)
-        r90 = self._sector(view, -90.0, cap)
-        r120 = self._sector(view, -120.0, cap)
-        side = min(r60, r90, r120)
-        self.state = state = self._next_state(front, front_right, side)
-        v_max = p.v_max_mps
-        if state == "inner-corner":
-            v = 0.0 if min(front, front_right) < p.stop_m else p.turn_speed * v_max
-            return v, p.law_w_max_radps, state, front
-        if state == "outer-corner":
-            v = p.outer_speed * v_max
-            return v, -min(v / p.outer_radius_m, p.law_w_max_radps), state, front
-        if state == "find-wall":
-            return p.find_speed * v_max, 0.0, state, front
-        w = p.k_dist_radps_per_m * (p.d_wall_m - side) + p.k_angle_radps_per_m * (r120 - r60)
-        w = min(max(w, -p.law_w_max_radps), p.law_w_max_radps)
-        v = v_max if abs(w) < 0.5 * p.law_w_max_radps else 0.5 * v_max
-        return v, w, state, front
+    def kernel_tables(self, angle_min_rad: float, angle_increment_rad: float, num_beams: int) -> tuple[npt.NDArray[Any], ...]:
+        angles = self.canonical_angles(angle_min_rad, angle_increment_rad, num_beams)
+        return tuple(
+            sector_indices(angles, math.radians(c) - _HALF_SECTOR, math.radians(c) + _HALF_SECTOR)
+            for c in _SECTOR_CENTRES_DEG
+        )

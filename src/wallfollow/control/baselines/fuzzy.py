@@ -6,7 +6,7 @@ Those learn their rule bases (ant colonies, particle swarms); as the issue asks,
 hand-written, the way Carelli's first one was. Mamdani inference as in the textbooks
 (Mamdani and Assilian 1975; Passino and Yurkovich, *Fuzzy Control*, 1998): triangular
 and shoulder (trapezoidal) memberships, ``min`` for AND and implication, ``max``
-aggregation, centroid defuzzification, here on fixed grids with numpy.
+aggregation, centroid defuzzification, here on fixed grids.
 
 Inputs (canonical frame, wall on the right, see ``common``):
 
@@ -52,23 +52,41 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from ...errors import ConfigError
 from .common import (
+    OUT_SIZE,
+    P_CAP,
+    P_COMMON,
+    P_D_WALL,
+    P_PERIOD,
+    P_V_MAX,
+    P_W_LAW,
     BaselineParams,
     CachedController,
-    ScanView,
+    FloatBuf,
+    FloatSeq,
     check_less,
     check_positive,
+    compile_kernel,
+    finish_command,
     fit_side_wall,
     front_clearance,
+    pairwise_sum,
+    sector_indices,
     sector_min,
+    sector_trig,
+    smaller,
+    step_time,
 )
 
-__all__ = ["MIN_GRID_STEP", "FuzzyController", "FuzzyParams"]
+__all__ = ["MIN_GRID_STEP", "MODE_NAMES", "FuzzyController", "FuzzyParams", "compile_core", "fuzzy_infer", "fuzzy_step"]
+
+MODE_NAMES = ("follow", "slow", "turn")
 
 # Set indices.
 NB, NS, Z, PS, PB = range(5)
@@ -107,17 +125,6 @@ def _rule_base() -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], npt.NDArra
     w_out.append(LB)
     v_out.append(STOP)
     return np.array(ante, dtype=np.intp), np.array(w_out, dtype=np.intp), np.array(v_out, dtype=np.intp)
-
-
-def _grouped(out: npt.NDArray[np.intp], n_sets: int) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
-    """Rule indices grouped by the output set they conclude, and where each group
-    starts: ``np.maximum.reduceat(alpha[order], starts)`` is then each set's strength."""
-    order = np.flatnonzero(out >= 0)
-    order = order[np.argsort(out[order], kind="stable")]
-    sets = out[order]
-    if not np.array_equal(np.unique(sets), np.arange(n_sets)):
-        raise AssertionError("every output set needs at least one rule")  # a rule-base bug
-    return order, np.searchsorted(sets, np.arange(n_sets))
 
 
 class _Sets:
@@ -202,21 +209,149 @@ class FuzzyParams(BaselineParams):
         if abs(per_tenth - round(per_tenth)) > 1e-6:
             raise ConfigError(f"0.1 must be a whole multiple of it, got {self.grid_step}", field="grid_step")
 
+    def to_vector(self) -> npt.NDArray[np.float64]:
+        """The kernel's packed parameters (``P_*``; the sets are in the tables)."""
+        return np.array(self.common_vector(self.law_w_max_radps) + [self.lane_half_width_m])
+
+
+
+# Packed parameters after the common ones (``FuzzyParams.to_vector``).
+P_LANE = P_COMMON
+#: ``out`` after the common entries: the 5 w sets' and the 5 v rows' strengths (the 5th
+#: v row is no set and stays 0).
+O_STRENGTH = OUT_SIZE
+FUZZY_OUT_SIZE = OUT_SIZE + 10
+# Tables (``FuzzyController.kernel_tables``): the sectors', then the tuple of the sets'.
+T_SIDE, T_FIT, T_FIT_COS, T_FIT_SIN, T_AHEAD, T_AHEAD_COS, T_AHEAD_SIN, T_SETS = range(8)
+# The sets' tables (``FuzzyController.fuzzy_sets``).
+F_IN_RISE, F_IN_UP0, F_IN_FALL, F_IN_DOWN0, F_ANTE, F_RULE_SET, F_OUT_MU, F_GRID = range(8)
+
+
+def membership(x: float, rise: float, up0: float, fall: float, down0: float) -> float:
+    """One trapezoid's membership at ``x`` (``_Sets``): ``clip(min(rise x + up0,
+    down0 - fall x), 0, 1)``."""
+    up = x * rise + up0
+    down = down0 - x * fall
+    mu = down if down < up else up
+    if mu < 0.0:
+        return 0.0
+    return 1.0 if mu > 1.0 else mu
+
+
+def fuzzy_infer(e_m: float, theta_rad: float, d_front_m: float, sets: Any, out: FloatBuf) -> tuple[float, float, int]:
+    """One Mamdani inference on the fixed grids with the tables ``sets``
+    (``FuzzyController.fuzzy_sets``); the output sets' strengths go to
+    ``out[O_STRENGTH:]``.
+
+    Firing strengths ``alpha_r = min`` of the rule's antecedent memberships; each
+    output set's strength is the ``max`` over the rules concluding it; the aggregate
+    ``mu(z) = max_k min(strength_k, mu_k(z))`` on the fixed grid; the centroid
+    ``sum(mu z) / sum(mu)``.
+
+    Returns:
+        ``(v / v_max, w / w_max, strongest front set)`` (unclipped; NaN when no rule
+        fired, which the shoulders of every input make impossible).
+    """
+    rise = sets[F_IN_RISE]
+    up0 = sets[F_IN_UP0]
+    fall = sets[F_IN_FALL]
+    down0 = sets[F_IN_DOWN0]
+    ante = sets[F_ANTE]
+    rule_set = sets[F_RULE_SET]
+    out_mu = sets[F_OUT_MU]
+    grid = sets[F_GRID]
+    # The 12 input memberships: e (NB..PB), theta (AWAY, PAR, INTO), front (NEAR, MED,
+    # FAR) and the constant 1 of an ANY antecedent.
+    mu = [0.0] * 12
+    for k in range(12):
+        x = e_m if k < 5 else (theta_rad if k < 8 else (d_front_m if k < 11 else 0.0))
+        mu[k] = membership(x, rise[k], up0[k], fall[k], down0[k])
+    for k in range(10):
+        out[O_STRENGTH + k] = 0.0
+    for r in range(len(rule_set) // 2):
+        alpha = smaller(smaller(mu[ante[3 * r]], mu[ante[3 * r + 1]]), mu[ante[3 * r + 2]])
+        for o in range(2):
+            k = rule_set[2 * r + o]
+            if k >= 0 and alpha > out[O_STRENGTH + 5 * o + k]:
+                out[O_STRENGTH + 5 * o + k] = alpha
+    n_grid = len(grid) // 2
+    centroid = [0.0, 0.0]
+    agg = [0.0] * n_grid
+    moment = [0.0] * n_grid
+    for o in range(2):
+        for g in range(n_grid):
+            a = 0.0
+            for k in range(5):
+                strength = out[O_STRENGTH + 5 * o + k]
+                if strength > 0.0:  # min(0, mu) adds nothing to the max
+                    m = out_mu[(5 * o + k) * n_grid + g]
+                    c = m if m < strength else strength
+                    if c > a:
+                        a = c
+            agg[g] = a
+            moment[g] = a * grid[o * n_grid + g]
+        total = pairwise_sum(agg, 0, n_grid)
+        centroid[o] = pairwise_sum(moment, 0, n_grid) / total if total > 0.0 else math.nan
+    front_set = 0
+    for k in (1, 2):
+        if mu[8 + k] > mu[8 + front_set]:
+            front_set = k
+    return centroid[1], centroid[0], front_set
+
+
+def fuzzy_step(view: FloatSeq, stamp_s: float, tables: Any, params: FloatSeq, state: FloatBuf, out: FloatBuf) -> None:
+    """One step of the controller of the module docstring on the wall-side view of a new
+    scan (``common.CachedController`` describes the arguments)."""
+    step_time(stamp_s, state, params[P_PERIOD])  # the rules use no step time
+    cap = params[P_CAP]
+    d_wall = params[P_D_WALL]
+    d_side = sector_min(view, tables[T_SIDE])
+    if d_side != d_side:
+        d_side = cap
+    ok, _, angle, _, _ = fit_side_wall(
+        view, tables[T_FIT], tables[T_FIT_COS], tables[T_FIT_SIN], smaller(d_wall + 1.2, cap), 3
+    )
+    theta = angle if ok else 0.0
+    d_front = front_clearance(
+        view, tables[T_AHEAD], tables[T_AHEAD_COS], tables[T_AHEAD_SIN], params[P_LANE], cap
+    )
+    v, w, front_set = fuzzy_infer(d_side - d_wall, theta, d_front, tables[T_SETS], out)
+    if v != v or w != w:  # no rule fired: cannot happen with these sets
+        finish_command(0.0, 0.0, 2, d_front, params, out)
+    else:
+        # Modes name the strongest front set: FAR follow, MED slow, NEAR turn.
+        finish_command(v * params[P_V_MAX], w * params[P_W_LAW], 2 - front_set, d_front, params, out)
+
+
+_KERNEL = ("membership", "fuzzy_infer", "fuzzy_step")
+
+
+def compile_core(jit: Any) -> Any:
+    """``fuzzy_step`` and its callees compiled with ``jit`` (``common.compile_kernel``)."""
+    return compile_kernel(jit, globals(), _KERNEL)
+
 
 class FuzzyController(CachedController):
     """The Mamdani controller of the module docstring behind the ``Controller`` protocol."""
 
-    mode_names: tuple[str, ...] = ("follow", "slow", "turn")
+    mode_names: tuple[str, ...] = MODE_NAMES
+    kernel = staticmethod(fuzzy_step)
+    out_size = FUZZY_OUT_SIZE
 
     def __init__(self, params: FuzzyParams | None = None) -> None:
-        self.params = p = params if params is not None else FuzzyParams()
-        super().__init__(p, p.law_w_max_radps)
+        super().__init__(params if params is not None else FuzzyParams())
+        self._sets = tuple(t.tolist() for t in self.fuzzy_sets())
+
+    def fuzzy_sets(self) -> tuple[npt.NDArray[Any], ...]:
+        """The tables of the rule base and the sets (``F_*``), the same for every lidar
+        layout."""
+        p = self.params
         inf = math.inf
         s, a = p.e_scale_m, p.angle_scale_rad
         n, m, f = p.front_near_m, p.front_med_m, p.front_far_m
         # All 11 input sets in one vector: e (NB..PB), theta (AWAY, PAR, INTO), front
         # (NEAR, MED, FAR); index 11 holds the constant 1.0 of an ANY antecedent.
-        self._in_sets = _Sets([
+        in_sets = _Sets([
             (-inf, -inf, -s, -0.5 * s), _tri(-s, -0.5 * s, 0.0), _tri(-0.5 * s, 0.0, 0.5 * s),
             _tri(0.0, 0.5 * s, s), (0.5 * s, s, inf, inf),
             (-inf, -inf, -a, 0.0), _tri(-a, 0.0, a), (0.0, a, inf, inf),
@@ -225,60 +360,37 @@ class FuzzyController(CachedController):
         ])
         ante, w_out, v_out = _rule_base()
         offsets = np.array([0, 5, 8], dtype=np.intp)
-        self._ante = np.where(ante == ANY, 11, ante + offsets)  # (R, 3) into the 12
-        # Both outputs side by side: 5 w sets then 4 v sets, each on its own grid.
-        w_order, w_starts = _grouped(w_out, 5)
-        v_order, v_starts = _grouped(v_out, 4)
-        self._by_set = np.concatenate([w_order, v_order])
-        self._set_starts = np.concatenate([w_starts, w_order.size + v_starts])
+        ante = np.where(ante == ANY, 11, ante + offsets)  # (R, 3) into the 12
         per_tenth = round(0.1 / p.grid_step)
-        # Both universes 3 units wide, so the two grids stack into one array; the v sets
-        # are 0 on the part of [-0.8, 2.2] outside [-0.3, 1.4].
+        # Both universes 3 units wide, so the two grids have the same size.
         w_grid = np.linspace(-1.5, 1.5, 30 * per_tenth + 1)
         v_grid = np.linspace(-0.8, 2.2, 30 * per_tenth + 1)
         w_sets = _Sets([_tri(c - 0.5, c, c + 0.5) for c in (-1.0, -0.5, 0.0, 0.5, 1.0)])
         v_sets = _Sets([_tri(-0.3, 0.0, 0.3), _tri(0.0, 0.3, 0.6), _tri(0.3, 0.6, 1.0),
                         _tri(0.6, 1.0, 1.4)])
-        # (2, 5, G): the w sets, then the v sets and a 5th v row that is 0 everywhere, so
-        # one min and one max aggregate both outputs (reduceat over rows is slow).
-        v_mu = np.vstack([v_sets.on_grid(v_grid), np.zeros_like(v_grid)])
-        self._out_mu = np.stack([w_sets.on_grid(w_grid), v_mu])
-        self._strength = np.zeros((2, 5, 1))  # set strengths; [1, 4] stays 0
-        self._grids = np.vstack([w_grid, v_grid])  # (2, G)
+        # (10, G): the w sets, then the v sets and a 5th v row that is 0 everywhere.
+        out_mu = np.vstack([w_sets.on_grid(w_grid), v_sets.on_grid(v_grid), np.zeros_like(v_grid)])
+        return (
+            in_sets.rise, in_sets.up0, in_sets.fall, in_sets.down0,
+            ante.astype(np.int64).ravel(),
+            np.stack([w_out, v_out], axis=1).astype(np.int64).ravel(),
+            out_mu.ravel(),
+            np.concatenate([w_grid, v_grid]),
+        )  # fmt: skip
 
     def infer(self, e_m: float, theta_rad: float, d_front_m: float) -> tuple[float, float, int]:
-        """One Mamdani inference, vectorised over rules and grid points.
-
-        Firing strengths ``alpha_r = min`` of the rule's antecedent memberships; each
-        output set's strength is the ``max`` over the rules concluding it; the aggregate
-        ``mu(z) = max_k min(strength_k, mu_k(z))`` on the fixed grid; the centroid
-        ``sum(mu z) / sum(mu)``.
+        """One Mamdani inference (``fuzzy_infer``).
 
         Returns:
-            ``(v / v_max, w / w_max, strongest front set)`` (unclipped; NaN when no
-            rule fired, which the shoulders of every input make impossible).
+            ``(v / v_max, w / w_max, strongest front set)``.
         """
-        e, t, f = e_m, theta_rad, d_front_m
-        mu = self._in_sets(np.array((e, e, e, e, e, t, t, t, f, f, f, 0.0)))
-        alpha = mu[self._ante].min(axis=1)
-        strength = self._strength
-        strength.reshape(10)[:9] = np.maximum.reduceat(alpha[self._by_set], self._set_starts)
-        agg = np.minimum(strength, self._out_mu).max(axis=1)
-        total = agg.sum(axis=1)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            w, v = (agg * self._grids).sum(axis=1) / total
-        return float(v), float(w), int(np.argmax(mu[8:11]))
+        return fuzzy_infer(e_m, theta_rad, d_front_m, self._sets, [0.0] * FUZZY_OUT_SIZE)
 
-    def _compute(self, view: ScanView, dt_s: float) -> tuple[float, float, str, float]:
-        p = self.params
-        d_side = sector_min(view, -0.75 * math.pi, -0.25 * math.pi)
-        if math.isnan(d_side):
-            d_side = view.cap_m
-        wall = fit_side_wall(view, -math.radians(120.0), -math.radians(60.0), p.d_wall_m + 1.2)
-        theta = 0.0 if wall is None else wall.angle_rad
-        d_front = front_clearance(view, p.lane_half_width_m)
-        v, w, front_set = self.infer(d_side - p.d_wall_m, theta, d_front)
-        if math.isnan(v) or math.isnan(w):  # no rule fired: cannot happen with these sets
-            return 0.0, 0.0, "turn", d_front
-        mode = ("turn", "slow", "follow")[front_set]
-        return v * p.v_max_mps, w * p.law_w_max_radps, mode, d_front
+    def kernel_tables(self, angle_min_rad: float, angle_increment_rad: float, num_beams: int) -> tuple[Any, ...]:
+        angles = self.canonical_angles(angle_min_rad, angle_increment_rad, num_beams)
+        return (
+            sector_indices(angles, -0.75 * math.pi, -0.25 * math.pi),
+            *sector_trig(angles, -math.radians(120.0), -math.radians(60.0)),
+            *sector_trig(angles, -0.5 * math.pi + 1e-9, 0.5 * math.pi - 1e-9),
+            self.fuzzy_sets(),
+        )

@@ -53,21 +53,59 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
 
 from ...errors import ConfigError
 from .common import (
+    P_CAP,
+    P_COMMON,
+    P_D_WALL,
+    P_V_MAX,
+    P_W_LAW,
+    S_COMMON,
     BaselineParams,
     CachedController,
-    ScanView,
+    FloatBuf,
+    FloatSeq,
     check_fraction,
     check_less,
     check_positive,
+    compile_kernel,
+    finish_command,
     fit_side_wall,
     front_clearance,
+    larger,
+    pairwise_sum,
+    sector_indices,
     sector_min,
+    sector_trig,
+    smaller,
 )
 
-__all__ = ["SwitchingController", "SwitchingParams"]
+__all__ = ["MODE_NAMES", "SwitchingController", "SwitchingParams", "compile_core", "switching_step"]
+
+MODE_NAMES = ("follow", "avoid", "inner-corner", "outer-corner", "search")
+FOLLOW, AVOID, INNER, OUTER, SEARCH = range(5)
+
+#: The ``SwitchingParams`` fields packed after the common ones, at ``P_COMMON + i``.
+_PACKED = ("k_dist_per_m", "k_heading_per_s", "turn_slowdown", "r_stop_m", "d_slow_m",
+           "lane_half_width_m", "side_range_m", "min_points", "avoid_enter_m", "avoid_exit_m",
+           "avoid_gain", "avoid_speed", "inner_enter_m", "inner_exit_m", "inner_radius_m",
+           "inner_speed", "aligned_rad", "lost_enter_m", "lost_exit_m", "outer_speed",
+           "search_speed")  # fmt: skip
+(P_K_DIST, P_K_HEADING, P_SLOWDOWN, P_R_STOP, P_D_SLOW, P_LANE, P_SIDE_RANGE, P_MIN_POINTS,
+ P_AVOID_ENTER, P_AVOID_EXIT, P_AVOID_GAIN, P_AVOID_SPEED, P_INNER_ENTER, P_INNER_EXIT,
+ P_INNER_RADIUS, P_INNER_SPEED, P_ALIGNED, P_LOST_ENTER, P_LOST_EXIT, P_OUTER_SPEED,
+ P_SEARCH_SPEED) = range(P_COMMON, P_COMMON + len(_PACKED))  # fmt: skip
+# State: the mode, an index into MODE_NAMES.
+S_MODE = S_COMMON
+STATE_SIZE = S_COMMON + 1
+# Tables (``SwitchingController.kernel_tables``): the side sector's beams with cos and
+# sin, the lane ahead's, and the beams ahead of the axle with their canonical angles.
+T_SIDE, T_SIDE_COS, T_SIDE_SIN, T_AHEAD, T_AHEAD_COS, T_AHEAD_SIN, T_NEAR, T_NEAR_ANGLE = range(8)
 
 
 @dataclass(frozen=True)
@@ -148,6 +186,93 @@ class SwitchingParams(BaselineParams):
         if isinstance(self.min_points, bool) or not isinstance(self.min_points, int) or self.min_points < 2:
             raise ConfigError(f"must be an integer >= 2, got {self.min_points!r}", field="min_points")
 
+    def to_vector(self) -> npt.NDArray[np.float64]:
+        """The kernel's packed parameters (``P_*``)."""
+        return np.array(self.common_vector(self.law_w_max_radps) + [float(getattr(self, f)) for f in _PACKED])
+
+
+def next_mode(mode: int, wall_d: float, aligned: bool, d_front: float, d_near: float, params: FloatSeq) -> int:
+    """The supervisor: thresholds with hysteresis, most urgent first."""
+    if d_near < params[P_AVOID_ENTER] or (mode == AVOID and d_near < params[P_AVOID_EXIT]):
+        return AVOID
+    if d_front < params[P_INNER_ENTER] or (
+        mode == INNER and (d_front < params[P_INNER_EXIT] or not aligned)
+    ):
+        return INNER
+    if math.isinf(wall_d):
+        return SEARCH if mode == SEARCH else OUTER
+    if mode == SEARCH or wall_d <= params[P_LOST_EXIT] or (mode == FOLLOW and wall_d <= params[P_LOST_ENTER]):
+        return FOLLOW
+    return OUTER  # the wall fell away to the side: arc around its end
+
+
+def away_sign(view: FloatSeq, idx: Any, angles: FloatSeq, d_near: float) -> float:
+    """+1 (turn left) when the nearest points ahead (``idx``, canonical ``angles``) lie
+    on the wall side or dead ahead on average, -1 when on the open side."""
+    near = [0.0] * len(idx)
+    n = 0
+    for k in range(len(idx)):
+        if view[idx[k]] <= d_near + 1e-9:
+            near[n] = angles[k]
+            n += 1
+    if n == 0:
+        return 1.0
+    return 1.0 if pairwise_sum(near, 0, n) / n <= 0.0 else -1.0
+
+
+def switching_step(view: FloatSeq, stamp_s: float, tables: Any, params: FloatSeq, state: FloatBuf, out: FloatBuf) -> None:
+    """One step of the switching scheme of the module docstring on the wall-side view of
+    a new scan (``common.CachedController`` describes the arguments)."""
+    cap_m = params[P_CAP]
+    v_max = params[P_V_MAX]
+    w_law = params[P_W_LAW]
+    ok, wall_dist, wall_angle, _, _ = fit_side_wall(
+        view, tables[T_SIDE], tables[T_SIDE_COS], tables[T_SIDE_SIN],
+        smaller(params[P_SIDE_RANGE], cap_m), int(params[P_MIN_POINTS]),
+    )  # fmt: skip
+    wall_d = wall_dist if ok else math.inf
+    # With no wall on the side there is nothing to align with: the corner turn ends
+    # on the front clearance alone.
+    aligned = not ok or abs(wall_angle) < params[P_ALIGNED]
+    d_front = front_clearance(
+        view, tables[T_AHEAD], tables[T_AHEAD_COS], tables[T_AHEAD_SIN], params[P_LANE], cap_m
+    )
+    d_near = sector_min(view, tables[T_NEAR])
+    if d_near != d_near:
+        d_near = 0.0  # nothing known ahead: treat as blocked
+    mode = next_mode(int(state[S_MODE]), wall_d, aligned, d_front, d_near, params)
+    state[S_MODE] = mode
+    r_stop = params[P_R_STOP]
+    cap = v_max * smaller(1.0, larger(0.0, (d_front - r_stop) / (params[P_D_SLOW] - r_stop)))
+    if mode == AVOID:
+        avoid_exit = params[P_AVOID_EXIT]
+        closeness = smaller(1.0, params[P_AVOID_GAIN] * (avoid_exit - d_near) / avoid_exit)
+        sign = away_sign(view, tables[T_NEAR], tables[T_NEAR_ANGLE], d_near)
+        w = w_law * larger(closeness, 0.3) * sign
+        v = v_max * params[P_AVOID_SPEED] * larger(0.0, (d_near - r_stop) / (avoid_exit - r_stop))
+    elif mode == INNER:
+        v = params[P_INNER_SPEED] * v_max
+        w = smaller(v / params[P_INNER_RADIUS], w_law)
+    elif mode == OUTER:
+        v = params[P_OUTER_SPEED] * v_max
+        w = -smaller(v / params[P_D_WALL], w_law)
+    elif mode == SEARCH:
+        v = params[P_SEARCH_SPEED] * v_max
+        w = 0.0
+    else:
+        psi_ref = -math.atan(params[P_K_DIST] * (wall_dist - params[P_D_WALL]))
+        w = w_law * math.tanh(params[P_K_HEADING] * (psi_ref + wall_angle) / w_law)
+        v = v_max * (1.0 - params[P_SLOWDOWN] * abs(w) / w_law)
+    finish_command(smaller(v, cap), w, mode, d_front, params, out)
+
+
+_KERNEL = ("next_mode", "away_sign", "switching_step")
+
+
+def compile_core(jit: Any) -> Any:
+    """``switching_step`` and its callees compiled with ``jit`` (``common.compile_kernel``)."""
+    return compile_kernel(jit, globals(), _KERNEL)
+
 
 class SwitchingController(CachedController):
     """The switching scheme of the module docstring behind the ``Controller`` protocol.
@@ -155,79 +280,29 @@ class SwitchingController(CachedController):
     ``mode`` (the current mode name) is public for inspection.
     """
 
-    mode_names: tuple[str, ...] = ("follow", "avoid", "inner-corner", "outer-corner", "search")
+    mode_names: tuple[str, ...] = MODE_NAMES
+    kernel = staticmethod(switching_step)
 
     def __init__(self, params: SwitchingParams | None = None) -> None:
-        self.params = p = params if params is not None else SwitchingParams()
-        super().__init__(p, p.law_w_max_radps)
-        self.mode = "search"
+        super().__init__(params if params is not None else SwitchingParams())
 
-    def reset(self) -> None:
-        super().reset()
-        self.mode = "search"
+    @property
+    def mode(self) -> str:
+        """The supervisor's current mode."""
+        return MODE_NAMES[int(self._state[S_MODE])]
 
-    def _lane_cap(self, d_front: float) -> float:
-        p = self.params
-        return p.v_max_mps * min(1.0, max(0.0, (d_front - p.r_stop_m) / (p.d_slow_m - p.r_stop_m)))
+    def initial_state(self) -> npt.NDArray[np.float64]:
+        state = np.full(STATE_SIZE, math.nan)
+        state[S_MODE] = SEARCH
+        return state
 
-    def _next_mode(self, wall_d: float, aligned: bool, d_front: float, d_near: float) -> str:
-        """The supervisor: thresholds with hysteresis, most urgent first."""
-        p, mode = self.params, self.mode
-        if d_near < p.avoid_enter_m or (mode == "avoid" and d_near < p.avoid_exit_m):
-            return "avoid"
-        if d_front < p.inner_enter_m or (
-            mode == "inner-corner" and (d_front < p.inner_exit_m or not aligned)
-        ):
-            return "inner-corner"
-        if math.isinf(wall_d):
-            return "search" if mode == "search" else "outer-corner"
-        if mode == "search" or wall_d <= p.lost_exit_m or (mode == "follow" and wall_d <= p.lost_enter_m):
-            return "follow"
-        return "outer-corner"  # the wall fell away to the side: arc around its end
-
-    def _compute(self, view: ScanView, dt_s: float) -> tuple[float, float, str, float]:
-        p = self.params
-        half = p.side_half_angle_rad
-        wall = fit_side_wall(view, -0.5 * math.pi - half, -0.5 * math.pi + half, p.side_range_m,
-                             p.min_points)
-        wall_d = math.inf if wall is None else wall.distance_m
-        # With no wall on the side there is nothing to align with: the corner turn ends
-        # on the front clearance alone.
-        aligned = wall is None or abs(wall.angle_rad) < p.aligned_rad
-        d_front = front_clearance(view, p.lane_half_width_m)
-        d_near = sector_min(view, -0.5 * math.pi, 0.5 * math.pi)
-        if math.isnan(d_near):
-            d_near = 0.0  # nothing known ahead: treat as blocked
-        self.mode = mode = self._next_mode(wall_d, aligned, d_front, d_near)
-        cap = self._lane_cap(d_front)
-        if mode == "avoid":
-            closeness = min(1.0, p.avoid_gain * (p.avoid_exit_m - d_near) / p.avoid_exit_m)
-            w = p.law_w_max_radps * max(closeness, 0.3) * self._away_sign(view, d_near)
-            v = p.v_max_mps * p.avoid_speed * max(0.0, (d_near - p.r_stop_m) / (p.avoid_exit_m - p.r_stop_m))
-            return min(v, cap), w, mode, d_front
-        if mode == "inner-corner":
-            v = p.inner_speed * p.v_max_mps
-            w = min(v / p.inner_radius_m, p.law_w_max_radps)
-            return min(v, cap), w, mode, d_front
-        if mode == "outer-corner":
-            v = p.outer_speed * p.v_max_mps
-            w = min(v / p.d_wall_m, p.law_w_max_radps)
-            return min(v, cap), -w, mode, d_front
-        if mode == "search":
-            return min(p.search_speed * p.v_max_mps, cap), 0.0, mode, d_front
-        assert wall is not None
-        psi_ref = -math.atan(p.k_dist_per_m * (wall.distance_m - p.d_wall_m))
-        w = p.law_w_max_radps * math.tanh(p.k_heading_per_s * (psi_ref + wall.angle_rad) / p.law_w_max_radps)
-        v = p.v_max_mps * (1.0 - p.turn_slowdown * abs(w) / p.law_w_max_radps)
-        return min(v, cap), w, mode, d_front
-
-    @staticmethod
-    def _away_sign(view: ScanView, d_near: float) -> float:
-        """+1 (turn left) when the nearest point ahead is on the wall side or dead ahead,
-        -1 when it is on the open side."""
-        a = view.angles_rad
-        with_range = (view.ranges_m <= d_near + 1e-9) & (a >= -0.5 * math.pi) & (a <= 0.5 * math.pi)
-        angles = a[with_range]
-        if angles.size == 0:
-            return 1.0
-        return 1.0 if float(angles.mean()) <= 0.0 else -1.0
+    def kernel_tables(self, angle_min_rad: float, angle_increment_rad: float, num_beams: int) -> tuple[npt.NDArray[Any], ...]:
+        half = self.params.side_half_angle_rad
+        angles = self.canonical_angles(angle_min_rad, angle_increment_rad, num_beams)
+        near = sector_indices(angles, -0.5 * math.pi, 0.5 * math.pi)
+        return (
+            *sector_trig(angles, -0.5 * math.pi - half, -0.5 * math.pi + half),
+            *sector_trig(angles, -0.5 * math.pi + 1e-9, 0.5 * math.pi - 1e-9),
+            near,
+            angles[near],
+        )

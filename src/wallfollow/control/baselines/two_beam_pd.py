@@ -41,20 +41,59 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
 
 from ...errors import ConfigError
 from .common import (
+    P_CAP,
+    P_COMMON,
+    P_D_WALL,
+    P_PERIOD,
+    P_V_MAX,
+    S_COMMON,
     BaselineParams,
     CachedController,
-    ScanView,
+    FloatBuf,
+    FloatSeq,
     check_positive,
+    compile_kernel,
+    finish_command,
     front_clearance,
+    larger,
     nearest_known,
+    sector_trig,
+    smaller,
+    step_time,
+    window_indices,
 )
 
-__all__ = ["TwoBeamPDController", "TwoBeamPDParams"]
+__all__ = ["MODE_NAMES", "TwoBeamPDController", "TwoBeamPDParams", "compile_core", "two_beam_pd_step"]
 
 _DEFAULT_STEPS = ((math.radians(10.0), 1.0), (math.radians(20.0), 2.0 / 3.0), (math.inf, 1.0 / 3.0))
+
+MODE_NAMES = ("follow", "brake", "no-wall", "blind")
+MODE_FOLLOW, MODE_BRAKE, MODE_NO_WALL, MODE_BLIND = range(4)
+
+# Packed parameters after the common ones (``TwoBeamPDParams.to_vector``).
+P_BEAM_GAP = P_COMMON
+P_LOOKAHEAD = P_COMMON + 1
+P_KP = P_COMMON + 2
+P_KD = P_COMMON + 3
+P_STEER_MAX = P_COMMON + 4
+P_WHEELBASE = P_COMMON + 5
+P_TTC = P_COMMON + 6
+P_STOP = P_COMMON + 7
+P_LANE = P_COMMON + 8
+P_N_STEPS = P_COMMON + 9
+P_STEPS = P_COMMON + 10  # (limit_rad, fraction) pairs of the speed table
+# State: the previous error, m (NaN: none, after a reset or a blind step).
+S_PREV_ERROR = S_COMMON
+STATE_SIZE = S_COMMON + 1
+# Tables (``TwoBeamPDController.kernel_tables``).
+T_BEAM_A, T_BEAM_B, T_AHEAD, T_AHEAD_COS, T_AHEAD_SIN = range(5)
 
 
 @dataclass(frozen=True)
@@ -129,48 +168,99 @@ class TwoBeamPDParams(BaselineParams):
         """The largest yaw rate the law commands, rad/s."""
         return self.v_max_mps * math.tan(self.steer_max_rad) / self.wheelbase_m
 
+    def to_vector(self) -> npt.NDArray[np.float64]:
+        """The kernel's packed parameters (``P_*``), the speed table last."""
+        vec = self.common_vector(self.law_w_max_radps) + [0.0] * (P_STEPS - P_COMMON)
+        vec[P_BEAM_GAP] = self.beam_gap_rad
+        vec[P_LOOKAHEAD] = self.lookahead_m
+        vec[P_KP] = self.kp_rad_per_m
+        vec[P_KD] = self.kd_rad_s_per_m
+        vec[P_STEER_MAX] = self.steer_max_rad
+        vec[P_WHEELBASE] = self.wheelbase_m
+        vec[P_TTC] = self.ttc_s
+        vec[P_STOP] = self.stop_distance_m
+        vec[P_LANE] = self.lane_half_width_m
+        vec[P_N_STEPS] = len(self.speed_steps)
+        for limit, fraction in self.speed_steps:
+            vec += [limit, fraction]
+        return np.array(vec)
+
+
+def step_fraction(steer_rad: float, params: FloatSeq) -> float:
+    """The speed table's fraction of ``v_max`` for the steering angle ``steer_rad``."""
+    n = int(params[P_N_STEPS])
+    for k in range(n):
+        if abs(steer_rad) < params[P_STEPS + 2 * k]:
+            return params[P_STEPS + 2 * k + 1]
+    return params[P_STEPS + 2 * n - 1]
+
+
+def two_beam_pd_step(view: FloatSeq, stamp_s: float, tables: Any, params: FloatSeq, state: FloatBuf, out: FloatBuf) -> None:
+    """One step of the law of the module docstring on the wall-side view of a new scan
+    (``common.CachedController`` describes the arguments)."""
+    dt_s = step_time(stamp_s, state, params[P_PERIOD])
+    cap = params[P_CAP]
+    theta = params[P_BEAM_GAP]
+    a = nearest_known(view, tables[T_BEAM_A])
+    b = nearest_known(view, tables[T_BEAM_B])
+    if a != a or b != b:
+        mode = MODE_BLIND
+        steer = 0.0
+        state[S_PREV_ERROR] = math.nan
+    else:
+        alpha = math.atan2(a * math.cos(theta) - b, a * math.sin(theta))
+        error = b * math.cos(alpha) + params[P_LOOKAHEAD] * math.sin(alpha) - params[P_D_WALL]
+        prev = state[S_PREV_ERROR]
+        rate = 0.0 if prev != prev else (error - prev) / dt_s
+        state[S_PREV_ERROR] = error
+        steer = -(params[P_KP] * error + params[P_KD] * rate)
+        steer_max = params[P_STEER_MAX]
+        steer = smaller(larger(steer, -steer_max), steer_max)
+        mode = MODE_NO_WALL if b >= cap else MODE_FOLLOW
+    if mode == MODE_BLIND:
+        fraction = params[P_STEPS + 2 * int(params[P_N_STEPS]) - 1]
+    else:
+        fraction = step_fraction(steer, params)
+    v_step = fraction * params[P_V_MAX]
+    w = v_step * math.tan(steer) / params[P_WHEELBASE]
+    d_front = front_clearance(
+        view, tables[T_AHEAD], tables[T_AHEAD_COS], tables[T_AHEAD_SIN], params[P_LANE], cap
+    )
+    v_aeb = (d_front - params[P_STOP]) / params[P_TTC]
+    if v_aeb < 0.0:
+        v_aeb = 0.0
+    if v_aeb < v_step:
+        finish_command(v_aeb, w, MODE_BRAKE, d_front, params, out)
+    else:
+        finish_command(v_step, w, mode, d_front, params, out)
+
+
+_KERNEL = ("step_fraction", "two_beam_pd_step")
+
+
+def compile_core(jit: Any) -> Any:
+    """``two_beam_pd_step`` and its callees compiled with ``jit`` (``common.compile_kernel``)."""
+    return compile_kernel(jit, globals(), _KERNEL)
+
 
 class TwoBeamPDController(CachedController):
     """The F1TENTH two-beam PD law (module docstring) behind the ``Controller`` protocol."""
 
-    mode_names: tuple[str, ...] = ("follow", "brake", "no-wall", "blind")
+    mode_names: tuple[str, ...] = MODE_NAMES
+    kernel = staticmethod(two_beam_pd_step)
 
     def __init__(self, params: TwoBeamPDParams | None = None) -> None:
-        self.params = p = params if params is not None else TwoBeamPDParams()
-        super().__init__(p, p.law_w_max_radps)
-        self._prev_error_m: float | None = None
+        super().__init__(params if params is not None else TwoBeamPDParams())
 
-    def reset(self) -> None:
-        super().reset()
-        self._prev_error_m = None
+    def initial_state(self) -> npt.NDArray[np.float64]:
+        return np.full(STATE_SIZE, math.nan)  # no stamp, no previous error
 
-    def _step_fraction(self, steer_rad: float) -> float:
-        for limit, fraction in self.params.speed_steps:
-            if abs(steer_rad) < limit:
-                return fraction
-        return self.params.speed_steps[-1][1]
-
-    def _compute(self, view: ScanView, dt_s: float) -> tuple[float, float, str, float]:
+    def kernel_tables(self, angle_min_rad: float, angle_increment_rad: float, num_beams: int) -> tuple[npt.NDArray[Any], ...]:
         p = self.params
-        theta = p.beam_gap_rad
-        a = nearest_known(view, -0.5 * math.pi + theta, p.beam_window_rad)
-        b = nearest_known(view, -0.5 * math.pi, p.beam_window_rad)
-        if math.isnan(a) or math.isnan(b):
-            mode, steer = "blind", 0.0
-            self._prev_error_m = None
-        else:
-            alpha = math.atan2(a * math.cos(theta) - b, a * math.sin(theta))
-            error = b * math.cos(alpha) + p.lookahead_m * math.sin(alpha) - p.d_wall_m
-            rate = 0.0 if self._prev_error_m is None else (error - self._prev_error_m) / dt_s
-            self._prev_error_m = error
-            steer = -(p.kp_rad_per_m * error + p.kd_rad_s_per_m * rate)
-            steer = min(max(steer, -p.steer_max_rad), p.steer_max_rad)
-            mode = "no-wall" if b >= view.cap_m else "follow"
-        fraction = p.speed_steps[-1][1] if mode == "blind" else self._step_fraction(steer)
-        v_step = fraction * p.v_max_mps
-        w = v_step * math.tan(steer) / p.wheelbase_m
-        d_front = front_clearance(view, p.lane_half_width_m)
-        v_aeb = max(0.0, (d_front - p.stop_distance_m) / p.ttc_s)
-        if v_aeb < v_step:
-            return v_aeb, w, "brake", d_front
-        return v_step, w, mode, d_front
+        angles = self.canonical_angles(angle_min_rad, angle_increment_rad, num_beams)
+        ahead = sector_trig(angles, -0.5 * math.pi + 1e-9, 0.5 * math.pi - 1e-9)
+        return (
+            window_indices(angles, -0.5 * math.pi + p.beam_gap_rad, p.beam_window_rad),
+            window_indices(angles, -0.5 * math.pi, p.beam_window_rad),
+            *ahead,
+        )
