@@ -39,6 +39,7 @@ import math
 import mmap
 import multiprocessing
 import os
+import types
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -51,6 +52,8 @@ from numba.extending import register_jitable
 
 from .._checks import positive_number
 from ..control import dvw_core
+from ..control.baselines import common as baseline_common
+from ..control.baselines import fsm, fuzzy, switching, two_beam_pd
 from ..control.dvw import DVWParams, beam_tables
 from ..errors import ConfigError
 from ..scan import LaserScan
@@ -75,9 +78,10 @@ from ..sim.trace import (
     Trace,
     trace_from_columns,
 )
-from .spec import Episode
+from .spec import COMPILED_CONTROLLERS, Episode
 
 __all__ = [
+    "COMPILED_CONTROLLERS",
     "JITABLE",
     "SOURCE_FILES",
     "TASKS_PER_WORKER",
@@ -87,6 +91,7 @@ __all__ = [
     "run_compiled",
     "run_fast",
     "run_fast_many",
+    "source_files",
 ]
 
 #: The plain-Python functions the episode function compiles (``register_jitable``).
@@ -105,16 +110,103 @@ for _fn in JITABLE:
 
 _dvw_step = dvw_core.compile_core(numba.njit).dvw_step
 
-#: Every source file the episode function is built from: the files of ``JITABLE``, the
-#: lidar kernel, the spatial index, the DVW core, the trace's column order (compiled in
-#: as constants) and this file.
+#: Every source file the episode function is built from whatever its controller: the
+#: files of ``JITABLE``, the lidar kernel, the spatial index, the trace's column order
+#: (compiled in as constants) and this file. ``source_files(kind)`` adds the controller's.
 SOURCE_FILES: tuple[str, ...] = tuple(
     sorted(
         {inspect.getfile(getattr(fn, "py_func", fn)) for fn in JITABLE}
-        | {inspect.getfile(m) for m in (lidar, spatial_index, dvw_core, trace)}
+        | {inspect.getfile(m) for m in (lidar, spatial_index, trace)}
         | {__file__}
     )
 )
+
+#: The baseline modules the compiled episode runs and their step kernels, by controller name.
+_BASELINES: dict[str, tuple[types.ModuleType, str]] = {
+    "two-beam-pd": (two_beam_pd, "two_beam_pd_step"),
+    "fuzzy": (fuzzy, "fuzzy_step"),
+    "switching": (switching, "switching_step"),
+    "fsm": (fsm, "fsm_step"),
+}
+if set(COMPILED_CONTROLLERS) != {"dvw", *_BASELINES}:
+    raise AssertionError("runs.spec.COMPILED_CONTROLLERS must name the controllers compiled here")
+
+# The command slot (``cmd``) every controller step fills for the episode: the command,
+# its mode code and the trace's diagnostics (the DVW wall; NaN / 0 for the baselines).
+K_V, K_W, K_MODE, K_D_FRONT, K_A, K_B, K_D, K_THETA, K_N = range(9)
+CMD_SIZE = 9
+
+
+def source_files(kind: str) -> tuple[str, ...]:
+    """``SOURCE_FILES`` and the controller ``kind``'s own (the DVW core; a baseline's
+    module, the baselines' common kernels and the DVW core's turn-rate limit)."""
+    if kind == "dvw":
+        own = {inspect.getfile(dvw_core)}
+    else:
+        own = {inspect.getfile(m) for m in (_BASELINES[kind][0], baseline_common, dvw_core)}
+    return tuple(sorted(set(SOURCE_FILES) | own))
+
+
+def _dvw_slot(
+    ranges: Any, rmin: float, rmax: float, stamp: float, fresh: bool, tables: Any, pvec: Any, state: Any,
+    out: Any, cmd: Any,
+) -> None:
+    """The DVW step in the episode's controller slot: every control step, on the latest
+    scan (the paper's controller works per call, fresh scan or not)."""
+    _dvw_step(ranges, rmin, rmax, tables[0], tables[1], tables[2], tables[3], tables[4], pvec, state, out)
+    cmd[K_V] = out[O_V]
+    cmd[K_W] = out[O_W]
+    cmd[K_MODE] = out[O_MODE]
+    cmd[K_D_FRONT] = out[O_D_FRONT]
+    cmd[K_A] = out[O_A]
+    cmd[K_B] = out[O_B]
+    cmd[K_D] = out[O_D]
+    cmd[K_THETA] = out[O_THETA]
+    cmd[K_N] = out[O_N]
+
+
+def _baseline_slot(kind: str) -> Any:
+    """A baseline's step in the episode's controller slot, compiled: on a new scan only
+    (``fresh``; ``CachedController``'s same-scan cache), on the wall-side view."""
+    module, step_name = _BASELINES[kind]
+    core = module.compile_core(numba.njit)
+    step = getattr(core, step_name)
+    view_of = core.wall_side_view
+    p_cap = baseline_common.P_CAP
+    b_v, b_w, b_mode, b_front = (baseline_common.O_V, baseline_common.O_W, baseline_common.O_MODE,
+                                 baseline_common.O_D_FRONT)  # fmt: skip
+
+    def slot(
+        ranges: Any, rmin: float, rmax: float, stamp: float, fresh: bool, tables: Any, pvec: Any, state: Any,
+        out: Any, cmd: Any,
+    ) -> None:
+        if not fresh:
+            return
+        view = np.empty(ranges.shape[0])
+        view_of(ranges, rmin, rmax, pvec[p_cap], view)
+        step(view, stamp, tables, pvec, state, out)
+        cmd[K_V] = out[b_v]
+        cmd[K_W] = out[b_w]
+        cmd[K_MODE] = out[b_mode]
+        cmd[K_D_FRONT] = out[b_front]
+        cmd[K_A] = math.nan
+        cmd[K_B] = math.nan
+        cmd[K_D] = math.nan
+        cmd[K_THETA] = math.nan
+        cmd[K_N] = 0.0
+
+    return numba.njit(slot)
+
+
+def _slot(kind: str) -> Any:
+    """The compiled controller slot of ``kind``."""
+    return numba.njit(_dvw_slot) if kind == "dvw" else _baseline_slot(kind)
+
+
+#: The controller step ``episode`` calls; ``_build`` binds each controller's compiled slot
+#: in a copy of this module's namespace.
+controller_step: Any = _dvw_slot
+
 
 # Column indices of the row matrix (compile-time constants in the episode function).
 _COL = {name: i for i, name in enumerate(TRACE_COLUMNS)}
@@ -149,8 +241,6 @@ O_D = dvw_core.O_D
 O_THETA = dvw_core.O_THETA
 O_N = dvw_core.O_N
 O_D_FRONT = dvw_core.O_D_FRONT
-STATE_SIZE = dvw_core.STATE_SIZE
-OUT_SCALARS = dvw_core.OUT_SCALARS
 
 # Packed lidar settings (``_lidar_vector``).
 L_MOUNT_X, L_MOUNT_Y, L_MOUNT_YAW, L_ANGLE_MIN, L_INC = 0, 1, 2, 3, 4
@@ -159,15 +249,18 @@ L_RMIN, L_RMAX, L_NOISE, L_DROPOUT, L_NO_RETURN, L_TOO_CLOSE = 5, 6, 7, 8, 9, 10
 R_AXLE, R_RADIUS, R_WHEEL_MAX, R_MAX_CHANGE, R_SLIP = 0, 1, 2, 3, 4
 
 
-def _fingerprint() -> int:
-    """63-bit hash of ``SOURCE_FILES``' contents."""
+def _fingerprint(kind: str = "dvw") -> int:
+    """63-bit hash of the contents of ``source_files(kind)``."""
     h = hashlib.sha256()
-    for path in SOURCE_FILES:
+    for path in source_files(kind):
         h.update(Path(path).read_bytes())
     return int.from_bytes(h.digest()[:8], "little") >> 1
 
 
-def _build(fingerprint: int) -> Any:
+def _build(fingerprint: int, kind: str = "dvw") -> Any:
+    """The episode function of controller ``kind``, compiled (or loaded from numba's
+    cache, keyed by ``(fingerprint, kind)``)."""
+
     def episode(
         seg: Any,
         circ: Any,
@@ -189,18 +282,16 @@ def _build(fingerprint: int) -> Any:
         lid: Any,
         beam_cos: Any,
         beam_sin: Any,
-        wall_idx: Any,
-        wall_cos: Any,
-        wall_sin: Any,
-        front_idx: Any,
-        front_cos: Any,
+        tables: Any,
         pvec: Any,
+        state: Any,
+        out: Any,
         rng: Any,
         rows: Any,
         coll: Any,
     ) -> tuple[int, int, float, int, float, float, float]:
         # The closure value is part of numba's cache key (see the module docstring).
-        tag = fingerprint  # noqa: F841
+        tag = (fingerprint, kind)  # noqa: F841
         axle = rob[R_AXLE]
         radius = rob[R_RADIUS]
         wheel_max = rob[R_WHEEL_MAX]
@@ -211,8 +302,8 @@ def _build(fingerprint: int) -> Any:
         nb = beam_cos.shape[0]
         true_m = np.empty(nb)
         ranges = np.empty(nb)
-        state = np.zeros(STATE_SIZE)
-        out = np.empty(OUT_SCALARS + 2 * wall_idx.shape[0])
+        cmd = np.zeros(CMD_SIZE)
+        fresh = True  # the scan is new to the controller
         fifo = np.zeros((n_delay, 2))
         history = np.zeros(stuck_steps + 1)  # sim.progress.new_progress
         head = 0
@@ -245,9 +336,10 @@ def _build(fingerprint: int) -> Any:
         n_rows = 0
         for k in range(n):
             t = k * dt
-            _dvw_step(ranges, rmin, rmax, wall_idx, wall_cos, wall_sin, front_idx, front_cos, pvec, state, out)
-            v_cmd = out[O_V]
-            w_cmd = out[O_W]
+            controller_step(ranges, rmin, rmax, stamp, fresh, tables, pvec, state, out, cmd)
+            fresh = False
+            v_cmd = cmd[K_V]
+            w_cmd = cmd[K_W]
             v, w, head = actuate(v_cmd, w_cmd, fifo, head, wheels, axle, wheel_max, max_change, slip, rng)
             row = rows[k]
             row[C_T] = t
@@ -259,17 +351,17 @@ def _build(fingerprint: int) -> Any:
             row[C_V] = v
             row[C_W] = w
             row[C_S] = s
-            row[C_DFRONT] = out[O_D_FRONT]
-            row[C_WD] = out[O_D]
-            row[C_WTH] = out[O_THETA]
-            row[C_WA] = out[O_A]
-            row[C_WB] = out[O_B]
-            row[C_WN] = out[O_N]
-            row[C_VERR] = out[O_D] - d_wall
+            row[C_DFRONT] = cmd[K_D_FRONT]
+            row[C_WD] = cmd[K_D]
+            row[C_WTH] = cmd[K_THETA]
+            row[C_WA] = cmd[K_A]
+            row[C_WB] = cmd[K_B]
+            row[C_WN] = cmd[K_N]
+            row[C_VERR] = cmd[K_D] - d_wall
             row[C_TRUE] = true_d
             row[C_TERR] = true_d - d_wall
             row[C_CLEAR] = clear
-            row[C_MODE] = out[O_MODE]
+            row[C_MODE] = cmd[K_MODE]
             row[C_STAMP] = stamp
             n_rows = k + 1
 
@@ -304,23 +396,31 @@ def _build(fingerprint: int) -> Any:
                     lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges,
                 )  # fmt: skip
                 stamp = scan_stamp
+                fresh = True
             last_j = j
         return n_rows, end, lap_time, n_coll, x, y, yaw
 
-    return numba.njit(cache=True)(episode)
+    namespace = dict(globals())
+    namespace["controller_step"] = _slot(kind)
+    clone = types.FunctionType(episode.__code__, namespace, episode.__name__, None, episode.__closure__)
+    clone.__qualname__ = episode.__qualname__
+    clone.__module__ = episode.__module__
+    return numba.njit(cache=True)(clone)
 
 
-_EPISODE: Any = None
-_EPISODE_FINGERPRINT: int | None = None
+_EPISODES: dict[str, Any] = {}
+_FINGERPRINTS: dict[str, int] = {}
 
 
-def compiled_episode() -> Any:
-    """The compiled episode function (compiled, or loaded from the cache, on first use)."""
-    global _EPISODE, _EPISODE_FINGERPRINT
-    if _EPISODE is None:
-        _EPISODE_FINGERPRINT = _fingerprint()
-        _EPISODE = _build(_EPISODE_FINGERPRINT)
-    return _EPISODE
+def compiled_episode(kind: str = "dvw") -> Any:
+    """The compiled episode function of controller ``kind`` (a ``COMPILED_CONTROLLERS``
+    name), compiled or loaded from the cache on first use."""
+    if kind not in _EPISODES:
+        if kind not in COMPILED_CONTROLLERS:
+            raise ConfigError(f"expected one of {', '.join(COMPILED_CONTROLLERS)}, got {kind!r}", field="controller")
+        _FINGERPRINTS[kind] = _fingerprint(kind)
+        _EPISODES[kind] = _build(_FINGERPRINTS[kind], kind)
+    return _EPISODES[kind]
 
 
 # ---------------------------------------------------------------------- Python glue
@@ -361,6 +461,45 @@ def _tables(dvw: DVWParams, lp: LidarParams) -> tuple[np.ndarray, ...]:
     )
     t = beam_tables(dvw, probe)
     return tuple(np.ascontiguousarray(a) for a in t)
+
+
+@dataclass(frozen=True, eq=False)
+class _Controller:
+    """What the episode function's controller slot reads: the kind (which compiled
+    episode), the step's beam tables, packed parameters, reset state and ``out``
+    vector, and the mode names of its codes."""
+
+    kind: str
+    side: str
+    tables: tuple[Any, ...]
+    pvec: np.ndarray
+    state: np.ndarray
+    out: np.ndarray
+    mode_names: tuple[str, ...]
+
+
+def _contiguous(tables: Any) -> Any:
+    if isinstance(tables, tuple):
+        return tuple(_contiguous(t) for t in tables)
+    return np.ascontiguousarray(tables)
+
+
+def _dvw_controller(dvw: DVWParams, lp: LidarParams) -> _Controller:
+    tables = _tables(dvw, lp)
+    return _Controller(
+        "dvw", dvw.side, tables, np.asarray(dvw.to_vector(), dtype=np.float64), np.zeros(dvw_core.STATE_SIZE),
+        np.zeros(dvw_core.out_size(tables[0].shape[0])), tuple(dvw_core.MODE_NAMES),
+    )  # fmt: skip
+
+
+def _baseline_controller(kind: str, ctrl: Any, lp: LidarParams) -> _Controller:
+    """The slot's inputs from a baseline controller: the very tables, vector and reset
+    state its Python ``compute_command`` passes to the same kernel."""
+    tables = ctrl.kernel_tables(lp.angle_min_rad, lp.angle_increment_rad, lp.num_beams)
+    return _Controller(
+        kind, ctrl.params.side, _contiguous(tables), np.asarray(ctrl.params.to_vector(), dtype=np.float64),
+        np.asarray(ctrl.initial_state(), dtype=np.float64), np.zeros(ctrl.out_size), tuple(ctrl.mode_names),
+    )  # fmt: skip
 
 
 def run_fast(
@@ -424,22 +563,29 @@ def run_fast(
     seg, circ = world_arrays(world)
     pose = validate_start(world, start, robot_params.body_radius_m, seg, circ)
     return _run_checked(
-        seg, circ, pose, robot_params, lidar_params, dvw_params, dt, period, n, d_wall,
-        bool(stop_at_lap), bool(stop_on_collision), rng,
+        seg, circ, pose, robot_params, lidar_params, _dvw_controller(dvw_params, lidar_params), dt, period, n,
+        d_wall, bool(stop_at_lap), bool(stop_on_collision), rng,
     )  # fmt: skip
 
 
 def run_compiled(episode: Episode) -> Trace:
-    """Run an ``Episode`` (``runs.spec.resolve_episode``: every value already checked)
-    of the paper's ``dvw`` as one compiled function; the same ``Trace`` as the plain loop.
+    """Run an ``Episode`` (``runs.spec.resolve_episode``: every value already checked;
+    ``Episode.compiles``: the paper's ``dvw`` or a baseline, without faults) as one
+    compiled function; the same ``Trace`` as the plain loop.
 
-    The runner (``runs.episode.run``) calls this; ``run_fast`` is the same episode from
-    separate arguments, checked there.
+    The runner (``runs.episode.run``) calls this; ``run_fast`` is the same DVW episode
+    from separate arguments, checked there.
     """
+    from .episode import make_episode_controller
+
     prof = episode.profile
     seg, circ = world_arrays(episode.world)
+    if episode.controller == "dvw":
+        ctrl = _dvw_controller(episode.dvw_params, prof.lidar)
+    else:
+        ctrl = _baseline_controller(str(episode.controller), make_episode_controller(episode), prof.lidar)
     return _run_checked(
-        seg, circ, episode.start, prof.robot, prof.lidar, episode.dvw_params, prof.dt_s, prof.scan_period_s,
+        seg, circ, episode.start, prof.robot, prof.lidar, ctrl, prof.dt_s, prof.scan_period_s,
         num_steps(episode.duration_s, prof.dt_s), episode.d_wall_m, episode.stop_at_lap,
         episode.stop_on_collision, episode.rng(),
     )  # fmt: skip
@@ -451,7 +597,7 @@ def _run_checked(
     pose: Pose,
     robot_params: RobotParams,
     lidar_params: LidarParams,
-    dvw_params: DVWParams,
+    ctrl: _Controller,
     dt: float,
     period: float,
     n: int,
@@ -461,7 +607,7 @@ def _run_checked(
     rng: np.random.Generator,
 ) -> Trace:
     """The compiled episode on checked values (the world as its arrays, a free start)."""
-    run_side = dvw_params.side
+    run_side = ctrl.side
     # numba types read-only arrays separately: a World's arrays are read-only, the same
     # World unpickled in a worker is not, and either would compile a second signature.
     seg = np.array(seg, dtype=np.float64, order="C")
@@ -469,11 +615,10 @@ def _run_checked(
 
     rows = np.empty((n, len(TRACE_COLUMNS)))
     coll = np.empty((n, 3))
-    wall_idx, wall_cos, wall_sin, front_idx, front_cos = _tables(dvw_params, lidar_params)
     beam_cos, beam_sin = beam_directions(
         lidar_params.angle_min_rad, lidar_params.angle_increment_rad, lidar_params.num_beams
     )
-    n_rows, end, lap_time, n_coll, fx, fy, fyaw = compiled_episode()(
+    n_rows, end, lap_time, n_coll, fx, fy, fyaw = compiled_episode(ctrl.kind)(
         seg,
         circ,
         build_grid(seg, circ),
@@ -494,12 +639,10 @@ def _run_checked(
         _lidar_vector(lidar_params),
         beam_cos,
         beam_sin,
-        wall_idx,
-        wall_cos,
-        wall_sin,
-        front_idx,
-        front_cos,
-        dvw_params.to_vector(),
+        ctrl.tables,
+        ctrl.pvec,
+        ctrl.state.copy(),
+        ctrl.out.copy(),
         rng,
         rows,
         coll,
@@ -507,7 +650,7 @@ def _run_checked(
     rows = rows[:n_rows]
     return trace_from_columns(
         {name: rows[:, i] for i, name in enumerate(TRACE_COLUMNS)},
-        mode_names=tuple(dvw_core.MODE_NAMES),
+        mode_names=ctrl.mode_names,
         collisions=tuple(tuple(c) for c in coll[:n_coll].tolist()),
         end_reason=END_REASONS[end],
         lap_time_s=None if math.isnan(lap_time) else lap_time,

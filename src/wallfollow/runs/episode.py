@@ -4,8 +4,8 @@
 it) and simulates it on one of two paths that give the same trace bit for bit
 (``tests/runs/test_compiled.py``):
 
-* the compiled episode (``wallfollow.runs.compiled``) for the paper's ``dvw`` when
-  nothing needs the Python loop;
+* the compiled episode (``wallfollow.runs.compiled``) for the paper's ``dvw`` and the
+  baselines (``runs.spec.COMPILED_CONTROLLERS``) when nothing needs the Python loop;
 * the Python loop, ``wallfollow.sim.Simulation``, with the controller the registry
   builds, for everything else: another controller, faults, a per-step callback, the
   scans and commands kept for ``--record``, or a trace streamed to a sink (the soak).
@@ -24,7 +24,7 @@ from typing import Any
 from ..errors import ConfigError
 from .metrics import compute_metrics, json_safe
 from .profiles import Profile
-from .spec import Episode
+from .spec import COMPILED_CONTROLLERS, Episode
 
 __all__ = ["ENGINES", "EpisodeResult", "ObservedController", "episode_metrics", "run"]
 
@@ -177,7 +177,8 @@ def run(
         sink: stream the trace to it (``Simulation.run``'s ``sink``, e.g. a
             ``TraceSink``); the returned trace then holds the last chunk only.
         engine: ``"loop"`` (the Python ``Simulation``), ``"fast"`` (the compiled
-            episode; ``dvw`` only, without faults, ``on_step``, ``keep_io`` or a sink)
+            episode; ``COMPILED_CONTROLLERS`` only, without faults, ``on_step``,
+            ``keep_io`` or a sink)
             or ``"auto"`` (fast whenever it can be used).
 
     Raises:
@@ -190,7 +191,10 @@ def run(
         raise ConfigError("the episode names no controller to run", field="controller")
     can_fast = uses_compiled_path(episode, on_step=on_step, keep_io=keep_io, sink=sink)
     if engine == "fast" and not can_fast:
-        raise ConfigError("the fast path runs dvw only, without on_step, keep_io, a sink or faults", field="engine")
+        raise ConfigError(
+            f"the fast path runs {', '.join(COMPILED_CONTROLLERS)} only, without on_step, keep_io, a sink or faults",
+            field="engine",
+        )
     prof = episode.profile
     scans: tuple[Any, ...] = ()
     commands: tuple[Any, ...] = ()
@@ -199,6 +203,8 @@ def run(
         from .compiled import run_compiled
 
         trace = run_compiled(episode)
+        if params is None:  # a baseline: its parameters, as the loop reports them
+            params = make_episode_controller(episode).params
     else:
         from ..sim.lidar import Lidar
         from ..sim.simulation import Simulation

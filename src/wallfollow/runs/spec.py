@@ -44,6 +44,7 @@ from ..side import check_side
 from .profiles import Profile, get_profile
 
 __all__ = [
+    "COMPILED_CONTROLLERS",
     "DEFAULT_DURATION_S",
     "DEFAULT_D_WALL_M",
     "DVW_PARAMS_CONTROLLERS",
@@ -69,6 +70,8 @@ MAX_EPISODE_STEPS = 1_000_000
 DVW_PARAMS_CONTROLLERS = ("dvw", "dvw-plus")
 #: The controllers that compose ``Strategies`` (and so the ones ``strategies`` applies to).
 STRATEGY_CONTROLLERS = ("dvw-plus",)
+#: The controllers the compiled episode path runs (``wallfollow.runs.compiled``).
+COMPILED_CONTROLLERS = ("dvw", "two-beam-pd", "fuzzy", "switching", "fsm")
 
 
 @dataclass(frozen=True, eq=False)
@@ -113,8 +116,9 @@ class Episode:
     @property
     def compiles(self) -> bool:
         """True when the compiled episode path can run this episode: the paper's
-        ``dvw``, without faults (the compiled path has no fault hooks)."""
-        return self.controller == "dvw" and not self.faults
+        ``dvw`` or a baseline (``COMPILED_CONTROLLERS``), without faults (the compiled
+        path has no fault hooks)."""
+        return self.controller in COMPILED_CONTROLLERS and not self.faults
 
     def rng(self) -> np.random.Generator:
         """A fresh generator for this episode (``np.random.default_rng(seed)``)."""
