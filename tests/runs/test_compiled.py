@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 import pytest
 
@@ -175,22 +177,28 @@ def test_bad_arguments_name_the_field():
         compiled.run_fast(world, RobotParams(), PAPER_LIDAR, {"side": "right"}, duration_s=1.0, seed=0)
 
 
-def test_the_cache_key_carries_a_fingerprint_of_the_sources():
+def test_the_cache_key_carries_a_fingerprint_of_the_sources_and_the_controller():
     episode = compiled.compiled_episode()
-    fp = compiled._EPISODE_FINGERPRINT
+    fp = compiled._FINGERPRINTS["dvw"]
     assert isinstance(fp, int) and 0 <= fp < 2**63
     # numba hashes closure values into the cache index key.
-    assert [c.cell_contents for c in episode.py_func.__closure__] == [fp]
-    assert compiled._build(fp + 1).py_func.__closure__[0].cell_contents == fp + 1
+    assert sorted(map(repr, (c.cell_contents for c in episode.py_func.__closure__))) == sorted([repr(fp), "'dvw'"])
+    rebuilt = compiled._build(fp + 1, "fsm").py_func.__closure__
+    assert {c.cell_contents for c in rebuilt} == {fp + 1, "fsm"}
+    # Each controller's own sources are in its key, and only there.
+    from wallfollow.control.baselines import common, fsm, fuzzy
+
+    assert inspect.getfile(fuzzy) in compiled.source_files("fuzzy")
+    assert inspect.getfile(common) in compiled.source_files("fsm")
+    assert inspect.getfile(fuzzy) not in compiled.source_files("fsm")
+    assert inspect.getfile(fsm) not in compiled.source_files("dvw")
 
 
 def test_the_fingerprint_covers_every_source_file_of_the_episode(tmp_path, monkeypatch):
-    import inspect
-
     from wallfollow.control import dvw_core
     from wallfollow.sim import geometry, lap, lidar, robot, stepper, trace
 
-    files = set(compiled.SOURCE_FILES)
+    files = set(compiled.source_files("dvw"))
     for mod in (geometry, robot, lap, stepper, trace, lidar, dvw_core, compiled):
         assert inspect.getfile(mod) in files, mod.__name__
     # Editing any of the files changes the fingerprint.
@@ -222,3 +230,40 @@ def test_fast_path_matches_the_golden_trajectory(name):
     world, sc, dvw = setup(name)
     trace = compiled.run_fast(world, sc.robot, sc.lidar, dvw, duration_s=sc.duration_s, seed=sc.seed, dt_s=sc.dt_s)
     assert_matches_golden(trace, name)
+
+
+BASELINES = ("two-beam-pd", "fuzzy", "switching", "fsm")
+
+
+@pytest.mark.parametrize("name", BASELINES)
+@pytest.mark.parametrize(
+    ("world", "side", "start", "profile"),
+    [("scene2", "right", None, "paper-robot"), ("scene1", "left", (3.0, 11.2, 0.0), "paper-sim")],
+)
+def test_a_compiled_baseline_episode_is_the_plain_loops(name, world, side, start, profile):
+    # Both sides; paper-robot has range noise, dropouts, slip, a delay and a lidar slower
+    # than the loop (the same-scan cache). The controller runs the same kernel on both
+    # paths, so the traces are equal bit for bit (atol 0), wall columns and modes too.
+    from wallfollow.runs.episode import run
+    from wallfollow.runs.spec import resolve_episode
+
+    ep = resolve_episode(world, name, profile, seed=5, duration_s=40.0, side=side, start=start, stop_on_collision=False)
+    assert ep.compiles
+    fast = run(ep, engine="fast")
+    loop = run(ep, engine="loop")
+    assert fast.trace.sim_path == "fast" and loop.trace.sim_path == "plain"
+    assert_same(fast.trace, loop.trace, atol=0.0)
+    assert np.all(np.isnan(fast.trace.wall_d_m)) and np.all(fast.trace.wall_n == 0)
+    assert fast.metrics == loop.metrics
+
+
+def test_faults_keep_a_baseline_on_the_loop():
+    from wallfollow.runs.episode import run, uses_compiled_path
+    from wallfollow.runs.spec import resolve_episode
+    from wallfollow.sim.faults import BeamDropout
+
+    ep = resolve_episode("scene1", "fsm", "paper-sim", duration_s=1.0, faults=[BeamDropout(0.1)])
+    assert not ep.compiles and not uses_compiled_path(ep)
+    with pytest.raises(ConfigError) as err:
+        run(ep, engine="fast")
+    assert err.value.field == "engine" and "fsm" in str(err.value)

@@ -113,12 +113,12 @@ def test_dvw_plus_reads_params_and_runs_the_loop():
 
 def test_baselines_run_and_refuse_dvw_params():
     r = run_episode("corridor", "fsm", "paper-sim", seed=0, duration_s=1.0)
-    assert r.metrics["controller"] == "fsm" and r.trace.sim_path == "plain"
+    assert r.metrics["controller"] == "fsm" and r.trace.sim_path == "fast"
     with pytest.raises(ConfigError) as err:
         run_episode("corridor", "fsm", "paper-sim", seed=0, duration_s=1.0, params={"kp_d": 1.0})
     assert err.value.field == "params"
     with pytest.raises(ConfigError) as err:
-        run_episode("corridor", "fsm", "paper-sim", seed=0, duration_s=1.0, engine="fast")
+        run_episode("corridor", "fsm", "paper-sim", seed=0, duration_s=1.0, keep_io=True, engine="fast")
     assert err.value.field == "engine"
 
 

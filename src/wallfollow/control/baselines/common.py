@@ -69,6 +69,7 @@ __all__ = [
     "S_LAST_STAMP",
     "BaselineParams",
     "CachedController",
+    "block_sum",
     "canonical_angles",
     "check_fraction",
     "check_less",
@@ -317,43 +318,88 @@ def larger(a: float, b: float) -> float:
     return b if b > a else a
 
 
-def pairwise_sum(values: FloatSeq, start: int, n: int) -> float:
-    """``sum(values[start:start + n])`` added in numpy's order (pairwise in blocks of at
-    most 128, 8 accumulators per block), so that a sum that nearly cancels comes out as
-    ``numpy.sum`` gives it (a mean's sign, a centroid of a symmetric set)."""
+def block_sum(values: FloatSeq, start: int, n: int) -> float:
+    """numpy's sum of a block of at most 128 values: in order below 8 values, else with 8
+    accumulators combined pairwise and the remainder added in order."""
     if n < 8:
         res = 0.0
         for i in range(start, start + n):
             res += values[i]
         return res
-    if n <= 128:
-        r0 = values[start]
-        r1 = values[start + 1]
-        r2 = values[start + 2]
-        r3 = values[start + 3]
-        r4 = values[start + 4]
-        r5 = values[start + 5]
-        r6 = values[start + 6]
-        r7 = values[start + 7]
-        i = 8
-        while i < n - n % 8:
-            r0 += values[start + i]
-            r1 += values[start + i + 1]
-            r2 += values[start + i + 2]
-            r3 += values[start + i + 3]
-            r4 += values[start + i + 4]
-            r5 += values[start + i + 5]
-            r6 += values[start + i + 6]
-            r7 += values[start + i + 7]
-            i += 8
-        res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-        while i < n:
-            res += values[start + i]
-            i += 1
-        return res
-    n2 = n // 2
-    n2 -= n2 % 8
-    return pairwise_sum(values, start, n2) + pairwise_sum(values, start + n2, n - n2)
+    r0 = values[start]
+    r1 = values[start + 1]
+    r2 = values[start + 2]
+    r3 = values[start + 3]
+    r4 = values[start + 4]
+    r5 = values[start + 5]
+    r6 = values[start + 6]
+    r7 = values[start + 7]
+    i = 8
+    while i < n - n % 8:
+        r0 += values[start + i]
+        r1 += values[start + i + 1]
+        r2 += values[start + i + 2]
+        r3 += values[start + i + 3]
+        r4 += values[start + i + 4]
+        r5 += values[start + i + 5]
+        r6 += values[start + i + 6]
+        r7 += values[start + i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += values[start + i]
+        i += 1
+    return res
+
+
+def pairwise_sum(values: FloatSeq, start: int, n: int) -> float:
+    """``sum(values[start:start + n])`` added in numpy's order (halves, rounded to a
+    multiple of 8, down to blocks of at most 128: ``block_sum``), so that a sum that
+    nearly cancels comes out as ``numpy.sum`` gives it (a mean's sign, the centroid of a
+    symmetric set). The halving runs on an explicit stack (numba cannot cache a
+    function that calls a recursive one)."""
+    # Frames: start, length, phase (0 new, 1 left half pending, 2 right half pending),
+    # the left half's sum. 40 levels halve any length that fits in memory.
+    f_start = [0] * 40
+    f_n = [0] * 40
+    f_phase = [0] * 40
+    f_left = [0.0] * 40
+    top = 0
+    f_start[0] = start
+    f_n[0] = n
+    ret = 0.0
+    returning = False
+    while True:
+        if returning:
+            if top < 0:
+                return ret
+            if f_phase[top] == 1:
+                f_left[top] = ret
+                f_phase[top] = 2
+                half = f_n[top] // 2
+                half -= half % 8
+                f_start[top + 1] = f_start[top] + half
+                f_n[top + 1] = f_n[top] - half
+                f_phase[top + 1] = 0
+                top += 1
+                returning = False
+            else:
+                ret = f_left[top] + ret
+                top -= 1
+            continue
+        m = f_n[top]
+        if m <= 128:
+            ret = block_sum(values, f_start[top], m)
+            top -= 1
+            returning = True
+        else:
+            f_phase[top] = 1
+            half = m // 2
+            half -= half % 8
+            f_start[top + 1] = f_start[top]
+            f_n[top + 1] = half
+            f_phase[top + 1] = 0
+            top += 1
 
 
 def wall_side_view(ranges: FloatSeq, range_min_m: float, range_max_m: float, cap_m: float, view: FloatBuf) -> None:
@@ -496,7 +542,7 @@ def finish_command(v: float, w: float, mode: int, d_front_m: float, params: Floa
 
 
 #: The kernel functions above, callees before callers.
-KERNEL = ("smaller", "larger", "pairwise_sum", "wall_side_view", "sector_min", "nearest_known", "front_clearance",
+KERNEL = ("smaller", "larger", "block_sum", "pairwise_sum", "wall_side_view", "sector_min", "nearest_known", "front_clearance",
           "fit_side_wall", "step_time", "finish_command")  # fmt: skip
 
 
