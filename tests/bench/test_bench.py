@@ -70,9 +70,8 @@ def test_tiny_grid_runs_real_episodes(serial_csv: str) -> None:
         assert float(r["range_noise_sigma_m"]) == BENCH_RANGE_NOISE_SIGMA_M
         assert float(r["duration_s"]) <= DURATION_S + 1e-9
         assert int(r["steps"]) > 0 and float(r["mean_speed_mps"]) > 0.0
-    # The fast path for dvw, the Python loop for the baselines.
-    assert {r["sim_path"] for r in rows if r["controller"] == "dvw"} == {"fast"}
-    assert {r["sim_path"] for r in rows if r["controller"] != "dvw"} == {"plain"}
+    # The fast path for dvw and the baselines alike.
+    assert {r["sim_path"] for r in rows} == {"fast"}
     # Range noise is on, so the two seeds are two different episodes.
     by_seed = {r["seed"]: r for r in rows if r["world"] == WORLDS[0] and r["controller"] == "dvw"}
     assert by_seed["0"]["mean_abs_wall_error_m"] != by_seed["1"]["mean_abs_wall_error_m"]
