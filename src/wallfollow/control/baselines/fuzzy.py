@@ -224,7 +224,7 @@ FUZZY_OUT_SIZE = OUT_SIZE + 10
 # Tables (``FuzzyController.kernel_tables``): the sectors', then the tuple of the sets'.
 T_SIDE, T_FIT, T_FIT_COS, T_FIT_SIN, T_AHEAD, T_AHEAD_COS, T_AHEAD_SIN, T_SETS = range(8)
 # The sets' tables (``FuzzyController.fuzzy_sets``).
-F_IN_RISE, F_IN_UP0, F_IN_FALL, F_IN_DOWN0, F_ANTE, F_RULE_SET, F_OUT_MU, F_GRID = range(8)
+F_IN_RISE, F_IN_UP0, F_IN_FALL, F_IN_DOWN0, F_ANTE, F_RULE_SET, F_OUT_MU, F_GRID, F_SUPPORT = range(9)
 
 
 def membership(x: float, rise: float, up0: float, fall: float, down0: float) -> float:
@@ -260,6 +260,7 @@ def fuzzy_infer(e_m: float, theta_rad: float, d_front_m: float, sets: Any, out: 
     rule_set = sets[F_RULE_SET]
     out_mu = sets[F_OUT_MU]
     grid = sets[F_GRID]
+    support = sets[F_SUPPORT]
     # The 12 input memberships: e (NB..PB), theta (AWAY, PAR, INTO), front (NEAR, MED,
     # FAR) and the constant 1 of an ANY antecedent.
     mu = [0.0] * 12
@@ -276,20 +277,28 @@ def fuzzy_infer(e_m: float, theta_rad: float, d_front_m: float, sets: Any, out: 
                 out[O_STRENGTH + 5 * o + k] = alpha
     n_grid = len(grid) // 2
     centroid = [0.0, 0.0]
-    agg = [0.0] * n_grid
-    moment = [0.0] * n_grid
     for o in range(2):
-        for g in range(n_grid):
-            a = 0.0
-            for k in range(5):
-                strength = out[O_STRENGTH + 5 * o + k]
-                if strength > 0.0:  # min(0, mu) adds nothing to the max
-                    m = out_mu[(5 * o + k) * n_grid + g]
+        # Each fired set raises the aggregate where it is above 0 (min(0, mu) adds
+        # nothing to the max); elsewhere the aggregate stays 0.
+        agg = [0.0] * n_grid
+        lo = n_grid
+        hi = 0
+        for k in range(5):
+            strength = out[O_STRENGTH + 5 * o + k]
+            if strength > 0.0:
+                row = (5 * o + k) * n_grid
+                first = support[2 * (5 * o + k)]
+                end = support[2 * (5 * o + k) + 1]
+                lo = min(lo, first)
+                hi = max(hi, end)
+                for g in range(first, end):
+                    m = out_mu[row + g]
                     c = m if m < strength else strength
-                    if c > a:
-                        a = c
-            agg[g] = a
-            moment[g] = a * grid[o * n_grid + g]
+                    if c > agg[g]:
+                        agg[g] = c
+        moment = [0.0] * n_grid
+        for g in range(lo, hi):
+            moment[g] = agg[g] * grid[o * n_grid + g]
         total = pairwise_sum(agg, 0, n_grid)
         centroid[o] = pairwise_sum(moment, 0, n_grid) / total if total > 0.0 else math.nan
     front_set = 0
@@ -370,12 +379,19 @@ class FuzzyController(CachedController):
                         _tri(0.6, 1.0, 1.4)])
         # (10, G): the w sets, then the v sets and a 5th v row that is 0 everywhere.
         out_mu = np.vstack([w_sets.on_grid(w_grid), v_sets.on_grid(v_grid), np.zeros_like(v_grid)])
+        # Each row's grid points [lo, hi) outside which it is 0.
+        support = np.zeros((10, 2), dtype=np.int64)
+        for k, row in enumerate(out_mu):
+            above = np.flatnonzero(row > 0.0)
+            if above.size:
+                support[k] = above[0], above[-1] + 1
         return (
             in_sets.rise, in_sets.up0, in_sets.fall, in_sets.down0,
             ante.astype(np.int64).ravel(),
             np.stack([w_out, v_out], axis=1).astype(np.int64).ravel(),
             out_mu.ravel(),
             np.concatenate([w_grid, v_grid]),
+            support.ravel(),
         )  # fmt: skip
 
     def infer(self, e_m: float, theta_rad: float, d_front_m: float) -> tuple[float, float, int]:
