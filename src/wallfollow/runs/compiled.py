@@ -1,10 +1,11 @@
-"""The compiled episode path: one numba function runs a whole DVW episode.
+"""The compiled episode path: one numba function runs a whole DVW or baseline episode.
 
 ``run_fast`` simulates what ``Simulation(world, robot, Lidar(lidar), DVWController(dvw),
 ...).run(duration_s)`` simulates, with the same timing, actuation, collision, lap, stuck and
 randomness rules (see ``wallfollow.sim.stepper`` and ``wallfollow.sim.simulation``), and
 returns the same ``Trace`` (``sim_path = "fast"``). ``run_fast_many`` runs many episodes
-on a process pool.
+on a process pool. ``run_compiled`` runs an ``Episode`` of any ``COMPILED_CONTROLLERS``
+controller: the paper's ``dvw`` and the four baselines.
 
 It sits above both the simulator and the controller because it composes their pure
 functions. Same source, two paths: nothing in the episode is re-implemented here. The
@@ -15,16 +16,24 @@ which leaves them plain Python for the stepper and makes numba compile them when
 episode function calls them. The geometry queries they make (clearance, side distance,
 the lidar's cull) are the compiled kernels of ``sim.spatial_index`` over the world's grid,
 which the stepper calls too. The DVW step is ``dvw_core.compile_core(numba.njit)``, the
-lidar its own compiled ``scan_ranges``. The episode's loop is scan -> DVW step ->
+lidar its own compiled ``scan_ranges``. The episode's loop is scan -> controller step ->
 actuate -> ``move_step`` -> record, the loop of ``Simulation.run``;
 ``tests/runs/test_compiled.py`` checks that both give the same trace.
 
-Caching: the episode function is compiled once per machine and cached on disk
+The controller step is a slot with one signature, ``(ranges, rmin, rmax, stamp, fresh,
+tables, pvec, state, out, cmd)``, which fills ``cmd`` (the command, its mode code, the
+trace's diagnostics): the DVW core's step on every control step, or a baseline's kernel
+(``compile_core(numba.njit)`` of the module whose controller runs it as plain Python) on
+each new scan, with the tables, parameter vector and reset state the controller itself
+builds. ``_build`` binds one controller's slot into a copy of the episode function, so
+each controller kind is one compiled episode.
+
+Caching: each episode function is compiled once per machine and cached on disk
 (``numba`` ``cache=True``). numba only notices edits to the file that defines a cached
-function, so the function closes over a fingerprint of every source file it is built
-from (``SOURCE_FILES``; numba hashes closure values into the cache key): editing the
-stepper, the robot, the lidar or the DVW core recompiles it instead of loading a stale
-binary.
+function, so the function closes over its controller kind and a fingerprint of every
+source file it is built from (``source_files(kind)``; numba hashes closure values into
+the cache key): editing the stepper, the robot, the lidar, the DVW core or a baseline
+recompiles the episodes built from it instead of loading a stale binary.
 
 Randomness: a ``np.random.Generator`` passed into numba draws the same numbers as in
 Python (numba implements numpy's algorithms on the same bit generator state; the
