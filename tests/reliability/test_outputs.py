@@ -32,7 +32,7 @@ from wallfollow.runs.outdir import MARKER, claim, finished_run, lock_path, stagi
 
 SRC = str(Path(wallfollow.__file__).resolve().parents[1])
 WORLD = "corridor"
-CONTROLLER = "two-beam-pd"
+CONTROLLER = "dvw-plus"  # runs on the Python loop: slow enough to interrupt mid-run
 SEEDS = 3
 DURATION_S = 30.0
 BENCH = ["bench", "--worlds", WORLD, "--controllers", CONTROLLER, "--seeds", str(SEEDS),

@@ -577,22 +577,26 @@ def run_fast(
     )  # fmt: skip
 
 
-def run_compiled(episode: Episode) -> Trace:
+def run_compiled(episode: Episode, controller: Any = None) -> Trace:
     """Run an ``Episode`` (``runs.spec.resolve_episode``: every value already checked;
     ``Episode.compiles``: the paper's ``dvw`` or a baseline, without faults) as one
     compiled function; the same ``Trace`` as the plain loop.
 
-    The runner (``runs.episode.run``) calls this; ``run_fast`` is the same DVW episode
-    from separate arguments, checked there.
+    A baseline runs the kernel of ``controller``, the episode's controller as
+    ``runs.episode.make_episode_controller`` builds it (built here when not given). The
+    runner (``runs.episode.run``) calls this; ``run_fast`` is the same DVW episode from
+    separate arguments, checked there.
     """
-    from .episode import make_episode_controller
-
     prof = episode.profile
     seg, circ = world_arrays(episode.world)
     if episode.controller == "dvw":
         ctrl = _dvw_controller(episode.dvw_params, prof.lidar)
     else:
-        ctrl = _baseline_controller(str(episode.controller), make_episode_controller(episode), prof.lidar)
+        if controller is None:
+            from .episode import make_episode_controller
+
+            controller = make_episode_controller(episode)
+        ctrl = _baseline_controller(str(episode.controller), controller, prof.lidar)
     return _run_checked(
         seg, circ, episode.start, prof.robot, prof.lidar, ctrl, prof.dt_s, prof.scan_period_s,
         num_steps(episode.duration_s, prof.dt_s), episode.d_wall_m, episode.stop_at_lap,

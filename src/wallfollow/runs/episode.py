@@ -202,9 +202,10 @@ def run(
     if can_fast and engine != "loop":
         from .compiled import run_compiled
 
-        trace = run_compiled(episode)
-        if params is None:  # a baseline: its parameters, as the loop reports them
-            params = make_episode_controller(episode).params
+        inner = None if episode.controller == "dvw" else make_episode_controller(episode)
+        trace = run_compiled(episode, inner)
+        if inner is not None:  # a baseline: its parameters, as the loop reports them
+            params = inner.params
     else:
         from ..sim.lidar import Lidar
         from ..sim.simulation import Simulation
