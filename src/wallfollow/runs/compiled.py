@@ -577,25 +577,22 @@ def run_fast(
     )  # fmt: skip
 
 
-def run_compiled(episode: Episode, controller: Any = None) -> Trace:
+def run_compiled(episode: Episode, controller: Any) -> Trace:
     """Run an ``Episode`` (``runs.spec.resolve_episode``: every value already checked;
     ``Episode.compiles``: the paper's ``dvw`` or a baseline, without faults) as one
     compiled function; the same ``Trace`` as the plain loop.
 
-    A baseline runs the kernel of ``controller``, the episode's controller as
-    ``runs.episode.make_episode_controller`` builds it (built here when not given). The
-    runner (``runs.episode.run``) calls this; ``run_fast`` is the same DVW episode from
-    separate arguments, checked there.
+    ``controller`` is the episode's controller as ``runs.episode.make_episode_controller``
+    builds it: a baseline's episode runs its kernel with its tables, parameters and reset
+    state; DVW's runs the core on ``episode.dvw_params``. The runner
+    (``runs.episode.run``) calls this; ``run_fast`` is the same DVW episode from separate
+    arguments, checked there.
     """
     prof = episode.profile
     seg, circ = world_arrays(episode.world)
     if episode.controller == "dvw":
         ctrl = _dvw_controller(episode.dvw_params, prof.lidar)
     else:
-        if controller is None:
-            from .episode import make_episode_controller
-
-            controller = make_episode_controller(episode)
         ctrl = _baseline_controller(str(episode.controller), controller, prof.lidar)
     return _run_checked(
         seg, circ, episode.start, prof.robot, prof.lidar, ctrl, prof.dt_s, prof.scan_period_s,

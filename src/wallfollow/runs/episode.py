@@ -202,10 +202,9 @@ def run(
     if can_fast and engine != "loop":
         from .compiled import run_compiled
 
-        inner = None if episode.controller == "dvw" else make_episode_controller(episode)
+        inner = make_episode_controller(episode)
         trace = run_compiled(episode, inner)
-        if inner is not None:  # a baseline: its parameters, as the loop reports them
-            params = inner.params
+        params = getattr(inner, "params", None)
     else:
         from ..sim.lidar import Lidar
         from ..sim.simulation import Simulation
