@@ -12,6 +12,7 @@ from strategies import LIDARS, segments_scan, straight_wall_scan
 
 from wallfollow import LaserScan
 from wallfollow.control.baselines.common import (
+    P_PERIOD,
     BaselineParams,
     CachedController,
     canonical_angles,
@@ -38,7 +39,7 @@ class _ProbeParams(BaselineParams):
 
 
 def _probe_step(view, stamp_s, tables, params, state, out):  # type: ignore[no-untyped-def]
-    CALLS.append(step_time(stamp_s, state, params[5]))
+    CALLS.append(step_time(stamp_s, state, params[P_PERIOD]))
     finish_command(0.5, 0.25, 0, math.nan, params, out)
 
 

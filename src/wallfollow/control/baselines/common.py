@@ -51,6 +51,9 @@ __all__ = [
     "AXLE_RANGE_M",
     "CONTROL_PERIOD_RANGE_S",
     "KERNEL",
+    "FloatBuf",
+    "FloatSeq",
+    "IntSeq",
     "MAX_PARAM_VALUE",
     "OUT_SIZE",
     "O_D_FRONT",
@@ -91,6 +94,7 @@ __all__ = [
     "window_indices",
 ]
 
+#: What the kernels index: numpy arrays on the compiled path, lists in the controllers.
 FloatSeq = Sequence[float]
 IntSeq = Sequence[int]
 FloatBuf = MutableSequence[float]
