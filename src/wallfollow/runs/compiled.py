@@ -13,10 +13,10 @@ step is the stepper's kernels (``sim.stepper.KERNELS``: ``move_step`` and what i
 after ``robot.actuate``, exactly what ``Stepper.step`` calls; they, the robot and lap
 functions and the geometry loops are registered with ``numba.extending.register_jitable``,
 which leaves them plain Python for the stepper and makes numba compile them when the
-episode function calls them. The geometry queries they make (clearance, side distance,
-the lidar's cull) are the compiled kernels of ``sim.spatial_index`` over the world's grid,
-which the stepper calls too. The DVW step is ``dvw_core.compile_core(numba.njit)``, the
-lidar its own compiled ``scan_ranges``. The episode's loop is scan -> controller step ->
+episode function calls them. The geometry queries they make (clearance, side distance)
+are the compiled kernels of ``sim.spatial_index`` over the world's grid, which the
+stepper calls too. The DVW step is ``dvw_core.compile_core(numba.njit)``, the lidar its
+own compiled ``scan_ranges`` over the same grid. The episode's loop is scan -> controller step ->
 actuate -> ``move_step`` -> record, the loop of ``Simulation.run``;
 ``tests/runs/test_compiled.py`` checks that both give the same trace.
 
@@ -68,12 +68,12 @@ from ..errors import ConfigError
 from ..scan import LaserScan
 from ..side import side_sign
 from ..sim import geometry, lap, lidar, progress, robot, spatial_index, stepper, trace
-from ..sim.lidar import LidarParams, beam_directions, scan_ranges, sensor_origin
+from ..sim.lidar import LidarParams, beam_directions, scan_ranges
 from ..sim.pose import Pose
 from ..sim.progress import STUCK_MIN_PATH_M, STUCK_WINDOW_S, progress_stuck, window_steps
 from ..sim.robot import RobotParams, actuate
 from ..sim.simulation import validate_start, world_arrays
-from ..sim.spatial_index import build_grid, disc_items
+from ..sim.spatial_index import build_grid
 from ..sim.stepper import measure, move_step, num_steps
 from ..sim.trace import (
     END_COLLISION,
@@ -322,23 +322,17 @@ def _build(fingerprint: int, kind: str = "dvw") -> Any:
         yaw = gyaw
         s = 0.0
         true_d, clear = measure(x, y, yaw, sgn, seg, circ, grid, radius)
-        # The lidar casts against what the grid lists within its range (the same ranges);
-        # a world of one cell is cast whole.
-        cull = grid[0][3] * grid[0][4] > 1.0
         end = END_DURATION
         lap_time = math.nan
         n_coll = 0
         in_contact = False
 
-        seen_seg = seg
-        seen_circ = circ
-        if cull:
-            ox, oy, _ = sensor_origin(x, y, yaw, lid[L_MOUNT_X], lid[L_MOUNT_Y], lid[L_MOUNT_YAW])
-            seen_seg, seen_circ = disc_items(seg, circ, grid, ox, oy, rmax)
+        # The lidar casts against what the grid lists within its range (the same ranges);
+        # a world of one cell is cast whole.
         scan_ranges(
-            seen_seg, seen_circ, x, y, yaw, lid[L_MOUNT_X], lid[L_MOUNT_Y], lid[L_MOUNT_YAW],
+            seg, circ, x, y, yaw, lid[L_MOUNT_X], lid[L_MOUNT_Y], lid[L_MOUNT_YAW],
             lid[L_ANGLE_MIN], lid[L_INC], beam_cos, beam_sin, rmin, rmax, lid[L_NOISE],
-            lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges,
+            lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges, grid,
         )  # fmt: skip
         stamp = 0.0
         last_j = 0
@@ -396,13 +390,10 @@ def _build(fingerprint: int, kind: str = "dvw") -> Any:
                 end = END_STUCK
                 break
             if j > last_j and k + 1 < n:
-                if cull:
-                    ox, oy, _ = sensor_origin(sx, sy, syaw, lid[L_MOUNT_X], lid[L_MOUNT_Y], lid[L_MOUNT_YAW])
-                    seen_seg, seen_circ = disc_items(seg, circ, grid, ox, oy, rmax)
                 scan_ranges(
-                    seen_seg, seen_circ, sx, sy, syaw, lid[L_MOUNT_X], lid[L_MOUNT_Y], lid[L_MOUNT_YAW],
+                    seg, circ, sx, sy, syaw, lid[L_MOUNT_X], lid[L_MOUNT_Y], lid[L_MOUNT_YAW],
                     lid[L_ANGLE_MIN], lid[L_INC], beam_cos, beam_sin, rmin, rmax, lid[L_NOISE],
-                    lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges,
+                    lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges, grid,
                 )  # fmt: skip
                 stamp = scan_stamp
                 fresh = True
