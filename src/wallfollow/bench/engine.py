@@ -198,9 +198,10 @@ def episode_outcome(result: Any, **extra_metrics: Any) -> EpisodeOutcome:
 def run_episode_spec(spec: EpisodeSpec) -> EpisodeOutcome:
     """Run one episode for real; raises whatever the episode raises.
 
-    The runner takes the compiled episode path for DVW and the Python ``Simulation``
-    loop for every other controller; both give the same trace, so the choice changes
-    the speed, never the numbers. The trace says which path ran (``sim_path``).
+    The runner takes the compiled episode path for DVW and the baselines
+    (``runs.spec.COMPILED_CONTROLLERS``) and the Python ``Simulation`` loop for
+    ``dvw-plus``; both paths give the same trace, so the choice changes the speed, never
+    the numbers. The trace says which path ran (``sim_path``).
     """
     from ..runs.episode import run
 
@@ -214,8 +215,8 @@ def warm_up(specs: Sequence[Any], episode_fn: Callable[[Any], Any] | None = None
     ``profile``, ``range_noise_sigma_m`` and ``duration_s`` fields when ``episode_fn``
     (default ``run_episode_spec``) runs them.
 
-    This compiles the numba code the episodes use (the compiled DVW episode, the ray
-    caster) once in this process and writes numba's on-disk cache, before the workers
+    This compiles the numba code the episodes use (the compiled episode of each
+    controller kind, the ray caster) once in this process and writes numba's on-disk cache, before the workers
     start: forked pool workers inherit the compiled code, spawned ones (Dask) load it
     from the cache, instead of every worker compiling the same functions at once.
     Errors are ignored here; the real episode reports them.
