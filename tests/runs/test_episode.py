@@ -200,6 +200,10 @@ def test_a_params_file_holds_dvw_plus_strategies(tmp_path):
     with pytest.raises(ConfigError) as err:
         resolve_episode("corridor", "dvw-plus", "paper-sim", params=path, strategies=DVW_PLUS)
     assert err.value.field == "strategies"
+    path.write_text("strategies: 3\n", encoding="utf-8")
+    with pytest.raises(ConfigError) as err:
+        resolve_episode("corridor", "dvw-plus", "paper-sim", params=path)
+    assert (err.value.source, err.value.field) == (str(path), "strategies")
 
 
 def test_the_runner_refuses_an_episode_without_a_controller():

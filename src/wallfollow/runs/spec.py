@@ -279,8 +279,13 @@ def _split_strategies(
         )  # fmt: skip
     if strategies is not None:
         raise ConfigError("strategies are given twice: in the params and as an argument", source=params_source, field="strategies")
+    chosen = params["strategies"]
+    if not isinstance(chosen, Mapping):
+        raise ConfigError(
+            f"expected a mapping of strategy points, got {type(chosen).__name__}", source=params_source, field="strategies"
+        )
     rest = {k: v for k, v in params.items() if k != "strategies"}
-    return rest, params["strategies"], params_source or "params"
+    return rest, chosen, params_source or "params"
 
 
 def resolve_episode(
