@@ -1,5 +1,7 @@
-"""The frozen held-out worlds of benchmarks/heldout: they load, their starts are free and
-next to the followed wall, and their files stay byte-identical (no controller is run)."""
+"""The frozen held-out worlds of benchmarks/heldout and benchmarks/heldout2 (the second
+set is the blind check once the first has been looked at): they load, their starts are
+free and next to the followed wall, the second set's names are new, and their files stay
+byte-identical (no controller is run)."""
 
 from __future__ import annotations
 
@@ -13,14 +15,14 @@ from wallfollow.side import side_sign
 from wallfollow.sim.geometry import min_distance_to_walls
 from wallfollow.sim.robot import side_wall_distance
 from wallfollow.sim.simulation import validate_start
-from wallfollow.sim.world_loader import load_world
+from wallfollow.sim.world_loader import list_worlds, load_world
 
-HELDOUT = Path(__file__).resolve().parents[2] / "benchmarks" / "heldout"
+BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 D_WALL_M = 0.8  # the paper's d_w: every start is this far from the followed wall
 BODY_RADIUS_M = 0.2
 
 # SHA-256 of every world file as frozen: a held-out world that changes is no longer held out.
-FROZEN = {
+FROZEN_1 = {
     "atrium_ellipse.yaml": "fdae743c037330348f1df1ddb9fefb538b8bcbbe256f077279e26255f711f905",
     "column_hall.yaml": "0c64140c19aec25d2cf3ad5eb20ff91039a6895fe13d08f46292da336a537fa1",
     "left_hall.yaml": "0433bcdd07853580f5e022a468c0317e1b463a53155f3e0cdc2ad692c70addfa",
@@ -31,25 +33,51 @@ FROZEN = {
     "zigzag_loop.yaml": "1a47cbfdff081abfd94836480dfce6bb6fc9d802a13954b4f0d5e9135eae3494",
 }
 
+FROZEN_2 = {
+    "curved_gallery.yaml": "a2b027554acfc8b516acf38f3534ec11581814033e7d9b8343286eb2fb743ee7",
+    "hospital_ward.yaml": "42ed35f9a8f62e9ebc9de67c3048438ade06cab214f1609d2445fec53b964dd1",
+    "lab_benches.yaml": "d41399ea7df925473d727ad3aec875d171e67026df6cd1a4e7a3bc8cad57e91a",
+    "octagon_hall.yaml": "ea63eed710a34472c91029863bc540ae1ae5c9f14f49c1ed0e58152a46f58fd5",
+    "parking_garage.yaml": "57e84897f285d7ffdc0348796bc5184ec67a7242d2aff64d1e47af3f2010bd80",
+    "retail_store.yaml": "e82d2bf673f22cb39eb975aa280aaea90a82ff3b6b8ec8dfc2476095e443b9d8",
+    "school_corridor.yaml": "ddf325123b702645fe2d537c95fc559fff5c416d2a6f0d59a59ccd8eddb6f02a",
+    "service_corridor.yaml": "de39e91cbde5a535de898a735ecab7d44f018457e4340fcaf3eea969168b4dd6",
+}
 
-def test_the_set_is_the_frozen_one() -> None:
-    files = sorted(p.name for p in HELDOUT.glob("*.yaml"))
-    assert files == sorted(FROZEN)
+#: Each set's folder and its frozen files.
+SETS = {"heldout": FROZEN_1, "heldout2": FROZEN_2}
+WORLDS = [(folder, name) for folder, frozen in SETS.items() for name in sorted(frozen)]
+
+
+@pytest.mark.parametrize("folder", sorted(SETS))
+def test_the_set_is_the_frozen_one(folder: str) -> None:
+    frozen = SETS[folder]
+    files = sorted(p.name for p in (BENCHMARKS / folder).glob("*.yaml"))
+    assert files == sorted(frozen)
     assert len(files) >= 6
     for name in files:
-        digest = hashlib.sha256((HELDOUT / name).read_bytes()).hexdigest()
-        assert digest == FROZEN[name], f"{name} changed after it was frozen"
+        digest = hashlib.sha256((BENCHMARKS / folder / name).read_bytes()).hexdigest()
+        assert digest == frozen[name], f"{folder}/{name} changed after it was frozen"
 
 
-def test_readme_lists_every_world() -> None:
-    readme = (HELDOUT / "README.md").read_text(encoding="utf-8")
-    for name in FROZEN:
+@pytest.mark.parametrize("folder", sorted(SETS))
+def test_readme_lists_every_world(folder: str) -> None:
+    readme = (BENCHMARKS / folder / "README.md").read_text(encoding="utf-8")
+    for name in SETS[folder]:
         assert f"`{name}`" in readme, name
 
 
-@pytest.mark.parametrize("name", sorted(FROZEN))
-def test_loads_with_a_free_start_next_to_the_followed_wall(name: str) -> None:
-    w = load_world(HELDOUT / name)
+def test_no_second_set_world_shares_a_name_with_the_first_set_or_a_builtin() -> None:
+    names = {name.removesuffix(".yaml") for name in FROZEN_2}
+    first = {p.stem for p in (BENCHMARKS / "heldout").glob("*.yaml")}
+    builtin = {name for name, _ in list_worlds()}
+    assert first and builtin
+    assert not names & (first | builtin)
+
+
+@pytest.mark.parametrize(("folder", "name"), WORLDS)
+def test_loads_with_a_free_start_next_to_the_followed_wall(folder: str, name: str) -> None:
+    w = load_world(BENCHMARKS / folder / name)
     assert w.name == name.removesuffix(".yaml")
     assert w.description and w.start is not None and w.side in ("right", "left")
     # free for the robot's body, as the simulator requires
@@ -66,6 +94,11 @@ def test_loads_with_a_free_start_next_to_the_followed_wall(name: str) -> None:
         assert d == pytest.approx(D_WALL_M, abs=0.01), (name, ahead_m)
 
 
-def test_one_world_follows_the_left_wall() -> None:
-    sides = {load_world(HELDOUT / name).side for name in FROZEN}
+def test_the_first_set_follows_both_sides() -> None:
+    sides = {load_world(BENCHMARKS / "heldout" / name).side for name in FROZEN_1}
     assert sides == {"right", "left"}
+
+
+def test_two_second_set_worlds_follow_the_left_wall() -> None:
+    sides = [load_world(BENCHMARKS / "heldout2" / name).side for name in sorted(FROZEN_2)]
+    assert sides.count("left") == 2 and sides.count("right") == len(FROZEN_2) - 2
