@@ -1,7 +1,7 @@
-"""The frozen held-out worlds of benchmarks/heldout and benchmarks/heldout2 (the second
-set is the blind check once the first has been looked at): they load, their starts are
-free and next to the followed wall, the second set's names are new, and their files stay
-byte-identical (no controller is run)."""
+"""The frozen held-out worlds of benchmarks/heldout, benchmarks/heldout2 and
+benchmarks/heldout3 (each later set is the blind check once the sets before it have been
+looked at): they load, their starts are free and next to the followed wall, each later
+set's names are new, and their files stay byte-identical (no controller is run)."""
 
 from __future__ import annotations
 
@@ -44,8 +44,19 @@ FROZEN_2 = {
     "service_corridor.yaml": "de39e91cbde5a535de898a735ecab7d44f018457e4340fcaf3eea969168b4dd6",
 }
 
-#: Each set's folder and its frozen files.
-SETS = {"heldout": FROZEN_1, "heldout2": FROZEN_2}
+FROZEN_3 = {
+    "airport_gate.yaml": "af8161581e1710f4bbb168459c47a513c3060a731837cf0b19bf6b3ff3d1b056",
+    "apartment.yaml": "9ae3dde537e4ebed3b75e72f48a9ebfeacb7f8900bd6accddf22091da11770cb",
+    "bay_lounge.yaml": "83a3f52e10e403002e42603edb968bb76011fda04b342671c8187247c4393d0c",
+    "cloister.yaml": "54cb76c90ded3c1ad03783e77c5e8baf16f06c519d742cfa1e4de960cee9acd0",
+    "hotel_floor.yaml": "8e6e12cd1905601d8b04ece626efc001bbc2f6075cb3e1bcb82c4928b2654f26",
+    "library_stacks.yaml": "27676935463c67e24655ad8b4b454a3e6f6fccbfcc642f84b4e589bab0166349",
+    "plant_room.yaml": "4c1e34eb761f5d802136f4dcef3541162fc4cff0c3d99ce0ff58c121e254db93",
+    "station_concourse.yaml": "bfbc4f22a9bed040aec128112171b6a941a85f97979ab003b05cb5bb73a11689",
+}
+
+#: Each set's folder and its frozen files, in the order they were frozen.
+SETS = {"heldout": FROZEN_1, "heldout2": FROZEN_2, "heldout3": FROZEN_3}
 WORLDS = [(folder, name) for folder, frozen in SETS.items() for name in sorted(frozen)]
 
 
@@ -67,12 +78,14 @@ def test_readme_lists_every_world(folder: str) -> None:
         assert f"`{name}`" in readme, name
 
 
-def test_no_second_set_world_shares_a_name_with_the_first_set_or_a_builtin() -> None:
-    names = {name.removesuffix(".yaml") for name in FROZEN_2}
-    first = {p.stem for p in (BENCHMARKS / "heldout").glob("*.yaml")}
+@pytest.mark.parametrize("later", list(SETS)[1:])
+def test_no_later_set_world_shares_a_name_with_an_earlier_set_or_a_builtin(later: str) -> None:
+    names = {name.removesuffix(".yaml") for name in SETS[later]}
+    earlier = list(SETS)[: list(SETS).index(later)]
+    before = {p.stem for folder in earlier for p in (BENCHMARKS / folder).glob("*.yaml")}
     builtin = {name for name, _ in list_worlds()}
-    assert first and builtin
-    assert not names & (first | builtin)
+    assert before and builtin
+    assert not names & (before | builtin)
 
 
 @pytest.mark.parametrize(("folder", "name"), WORLDS)
@@ -102,3 +115,8 @@ def test_the_first_set_follows_both_sides() -> None:
 def test_two_second_set_worlds_follow_the_left_wall() -> None:
     sides = [load_world(BENCHMARKS / "heldout2" / name).side for name in sorted(FROZEN_2)]
     assert sides.count("left") == 2 and sides.count("right") == len(FROZEN_2) - 2
+
+
+def test_four_third_set_worlds_follow_the_left_wall() -> None:
+    sides = [load_world(BENCHMARKS / "heldout3" / name).side for name in sorted(FROZEN_3)]
+    assert sides.count("left") == 4 and sides.count("right") == len(FROZEN_3) - 4
