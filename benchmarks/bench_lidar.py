@@ -34,7 +34,12 @@ map turns into: many short segments): ``Lidar.scan`` per call against ``Lidar.sc
 per scan (targets: per call <= 2x the batch cost per scan; the noisy path pays no
 per-call generator check), without and with noise (1 cm, 1 % dropouts), and IR-SIM's
 ``Lidar2D.step`` per call in the same process (targets on the room: per call >= 150x
-IR-SIM, batch >= 500x; on the map: per call >= 300x).
+IR-SIM, batch >= 500x; on the map: per call >= 300x). Its five figures are timed in
+interleaved rounds (``--repeats``, at least 5; 5 with ``--quick``): each round times every
+figure once, each sample is about 0.2 s of process CPU time (0.05 s with ``--quick``),
+and a ratio is the median of the per-round ratios, so that a ratio compares samples taken
+moments apart on a shared machine and the time other jobs hold the core is not counted.
+``--api-only`` runs only this table.
 
 numba is compiled (or loaded from its on-disk cache) before any timing.
 """
@@ -56,7 +61,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from _timing import time_per_call_us
 from numba import njit
 
 from wallfollow.sim.geometry import min_distance_to_walls, point_in_polygon
@@ -154,13 +158,14 @@ def free_poses(world: World, count: int, seed: int = 1) -> np.ndarray:
 
 # ---------------------------------------------------------------------- timing
 def median_rate(run: Callable[[], int], repeats: int) -> float:
-    """Median over ``repeats`` of scans / wall seconds of ``run()`` (returns its scans)."""
+    """Median over ``repeats`` of scans / CPU seconds of ``run()`` (returns its scans);
+    process CPU time, which leaves out the time other jobs on a shared machine take."""
     run()  # warm up
     rates = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         n = run()
-        rates.append(n / (time.perf_counter() - t0))
+        rates.append(n / (time.process_time() - t0))
     return statistics.median(rates)
 
 
@@ -364,75 +369,150 @@ NOISY = LidarParams(noise_sigma_m=0.01, dropout_prob=0.01)
 
 @dataclass
 class ApiRow:
+    """Medians over interleaved rounds: microseconds per scan, and the per-round ratios
+    (each round times every figure once, so a ratio compares samples taken moments apart)."""
+
     world: str
     segments: int
+    rounds: int
     call_us: float
     batch_us: float
     noisy_call_us: float
     noisy_batch_us: float
+    call_over_batch: float
+    noisy_call_over_batch: float
     irsim_us: float | None = None
+    irsim_over_call: float | None = None
+    irsim_over_batch: float | None = None
 
 
-def measure_api(world: World, poses: np.ndarray, repeats: int) -> ApiRow:
-    """Microseconds per scan: ``Lidar.scan`` one call at a time (a tuple pose, a
-    stamp, as the simulation loop calls it) and ``Lidar.scan_many`` over ``poses``
-    (into one reused ``out``)."""
-    times = []
-    for params in (PAPER, NOISY):
+def calibrated(fn: Callable[[], None], sample_s: float) -> int:
+    """How many calls of ``fn`` take about ``sample_s`` of CPU time (after a warm-up call)."""
+    fn()
+    calls = 1
+    while True:
+        t0 = time.process_time()
+        for _ in range(calls):
+            fn()
+        spent = time.process_time() - t0
+        if spent >= 0.25 * sample_s:
+            return max(1, round(calls * sample_s / spent))
+        calls *= 4
+
+
+def interleaved_us(
+    figures: dict[str, tuple[Callable[[], None], int]], rounds: int, sample_s: float
+) -> dict[str, list[float]]:
+    """Per round, each figure's microseconds per scan: its ``fn`` (which makes ``scans``
+    scans) called back to back for about ``sample_s`` of process CPU time, the figures
+    one after the other within the round. CPU time, because the machine is shared: it
+    leaves out the time another job holds the core."""
+    counts = {name: calibrated(fn, sample_s) for name, (fn, _) in figures.items()}
+    samples: dict[str, list[float]] = {name: [] for name in figures}
+    for _ in range(rounds):
+        for name, (fn, scans) in figures.items():
+            calls = counts[name]
+            t0 = time.process_time()
+            for _ in range(calls):
+                fn()
+            samples[name].append((time.process_time() - t0) / (calls * scans) * 1e6)
+    return samples
+
+
+def measure_api(
+    world: World, poses: np.ndarray, irsim_poses: np.ndarray | None, rounds: int,
+    sample_s: float, tmp: Path,
+) -> ApiRow:  # fmt: skip
+    """Microseconds per scan: ``Lidar.scan`` one call at a time (a tuple pose, a stamp,
+    as the simulation loop calls it), ``Lidar.scan_many`` over ``poses`` (into one reused
+    ``out``), both without and with noise, and IR-SIM's ``Lidar2D.step`` per call over
+    ``irsim_poses`` (None: IR-SIM is not run); all interleaved, round by round."""
+    figures: dict[str, tuple[Callable[[], None], int]] = {}
+    rows = [tuple(p) for p in poses.tolist()]
+    for tag, params in (("", PAPER), ("noisy ", NOISY)):
         lidar = Lidar(params)
         rng = np.random.default_rng(0)
-        rows = [tuple(p) for p in poses.tolist()]
         buf = np.empty((poses.shape[0], params.num_beams))  # reused, as a scanning loop would
 
-        def calls(lidar: Lidar = lidar, rng: np.random.Generator = rng, rows: list = rows) -> None:  # type: ignore[type-arg]
+        def calls(lidar: Lidar = lidar, rng: np.random.Generator = rng) -> None:
             for pose in rows:
                 lidar.scan(world, pose, rng, stamp_s=0.5)
 
-        def batch(lidar: Lidar = lidar, rng: np.random.Generator = rng, buf: np.ndarray = buf) -> None:
+        def batch(
+            lidar: Lidar = lidar, rng: np.random.Generator = rng, buf: np.ndarray = buf
+        ) -> None:
             lidar.scan_many(world, poses, rng, out=buf)
 
-        times.append(time_per_call_us(calls, 3, repeats) / len(rows))
-        times.append(time_per_call_us(batch, 3, repeats) / len(rows))
-    return ApiRow(world.name, world.num_segments, *times)
+        figures[tag + "scan"] = (calls, len(rows))
+        figures[tag + "many"] = (batch, len(rows))
+    if irsim_poses is not None:
+        lid = irsim_lidar(world, tmp)
+        states = [np.array([[x], [y], [yaw]]) for x, y, yaw in irsim_poses]
 
+        def irsim() -> None:
+            for st in states:
+                lid.step(st)
 
-def measure_irsim_api(world: World, poses: np.ndarray, repeats: int, row: ApiRow, tmp: Path) -> None:
-    lid = irsim_lidar(world, tmp)
-    states = [np.array([[x], [y], [yaw]]) for x, y, yaw in poses]
+        figures["irsim"] = (irsim, len(states))
+    us = interleaved_us(figures, rounds, sample_s)
+    med = {name: statistics.median(v) for name, v in us.items()}
 
-    def run() -> None:
-        for st in states:
-            lid.step(st)
+    def ratio(a: str, b: str) -> float:
+        return statistics.median(x / y for x, y in zip(us[a], us[b], strict=True))
 
-    row.irsim_us = time_per_call_us(run, 1, repeats) / len(states)
+    row = ApiRow(
+        world.name, world.num_segments, rounds, med["scan"], med["many"], med["noisy scan"],
+        med["noisy many"], ratio("scan", "many"), ratio("noisy scan", "noisy many"),
+    )  # fmt: skip
+    if "irsim" in us:
+        row.irsim_us = med["irsim"]
+        row.irsim_over_call = ratio("irsim", "scan")
+        row.irsim_over_batch = ratio("irsim", "many")
+    return row
 
 
 def print_api(rows: list[ApiRow]) -> bool:
-    print("Python API, microseconds per scan (medians), and IR-SIM's Lidar2D.step per call")
+    print("Python API: microseconds of CPU time per scan and ratios, medians over "
+          f"{rows[0].rounds} interleaved rounds; IR-SIM's Lidar2D.step per call")  # fmt: skip
     head = (f"{'world':<10} {'seg':>5} {'scan':>8} {'scan_many':>10} {'x':>5} {'noisy scan':>11} "
             f"{'noisy many':>11} {'x':>5} {'IR-SIM':>9} {'call x IR':>9} {'batch x IR':>10}")  # fmt: skip
     print(head)
     print("-" * len(head))
     ok = True
     for r in rows:
-        ratio, noisy_ratio = r.call_us / r.batch_us, r.noisy_call_us / r.noisy_batch_us
-        ok &= ratio <= TARGET_CALL_OVER_BATCH and noisy_ratio <= TARGET_CALL_OVER_BATCH
+        ok &= r.call_over_batch <= TARGET_CALL_OVER_BATCH
+        ok &= r.noisy_call_over_batch <= TARGET_CALL_OVER_BATCH
         ir = call_x = batch_x = "-"
-        if r.irsim_us is not None:
-            ir, call_x, batch_x = (f"{r.irsim_us:,.0f}", f"{r.irsim_us / r.call_us:,.0f}",
-                                   f"{r.irsim_us / r.batch_us:,.0f}")  # fmt: skip
+        if r.irsim_us is not None and r.irsim_over_call is not None:
+            ir, call_x, batch_x = (f"{r.irsim_us:,.0f}", f"{r.irsim_over_call:,.0f}",
+                                   f"{r.irsim_over_batch:,.0f}")  # fmt: skip
             if r.world.startswith("map-"):
-                ok &= r.irsim_us / r.call_us >= TARGET_IRSIM_CALL_MAP
+                ok &= r.irsim_over_call >= TARGET_IRSIM_CALL_MAP
             else:
-                ok &= r.irsim_us / r.call_us >= TARGET_IRSIM_CALL
-                ok &= r.irsim_us / r.batch_us >= TARGET_IRSIM_BATCH
-        print(f"{r.world:<10} {r.segments:>5} {r.call_us:8.2f} {r.batch_us:10.2f} {ratio:5.2f} "
-              f"{r.noisy_call_us:11.2f} {r.noisy_batch_us:11.2f} {noisy_ratio:5.2f} {ir:>9} "
-              f"{call_x:>9} {batch_x:>10}")  # fmt: skip
+                ok &= r.irsim_over_call >= TARGET_IRSIM_CALL
+                ok &= (r.irsim_over_batch or 0.0) >= TARGET_IRSIM_BATCH
+        print(f"{r.world:<10} {r.segments:>5} {r.call_us:8.2f} {r.batch_us:10.2f} "
+              f"{r.call_over_batch:5.2f} {r.noisy_call_us:11.2f} {r.noisy_batch_us:11.2f} "
+              f"{r.noisy_call_over_batch:5.2f} {ir:>9} {call_x:>9} {batch_x:>10}")  # fmt: skip
     print(f"targets: scan <= {TARGET_CALL_OVER_BATCH:g}x scan_many per scan; vs IR-SIM per call >= "
           f"{TARGET_IRSIM_CALL:g}x and batch >= {TARGET_IRSIM_BATCH:g}x on the room, per call >= "
           f"{TARGET_IRSIM_CALL_MAP:g}x on the map: {'met' if ok else 'NOT met'}")  # fmt: skip
     return ok
+
+
+def api_table(
+    args: argparse.Namespace, rounds: int, sample_s: float, use_irsim: bool
+) -> tuple[bool, list[ApiRow]]:
+    """The second table (room-48 and map-2200): whether its targets are met, its rows."""
+    api_rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for w in (room_world(48), map_world()):
+            poses = free_poses(w, 100 if args.quick else 400)
+            few = poses[: 10 if w.name.startswith("map-") or args.quick else 40]
+            api_rows.append(
+                measure_api(w, poses, few if use_irsim else None, rounds, sample_s, Path(tmp))
+            )
+    return print_api(api_rows), api_rows
 
 
 # ---------------------------------------------------------------------- main
@@ -447,9 +527,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="fewer poses and repeats")
     ap.add_argument("--no-irsim", action="store_true", help="skip IR-SIM even if installed")
     ap.add_argument("--json", type=Path, help="also write the figures to this JSON file")
+    ap.add_argument("--api-only", action="store_true", help="only the Python API table")
     args = ap.parse_args(argv)
     repeats = 3 if args.quick else args.repeats
     count = 400 if args.quick else args.poses
+    rounds = 5 if args.quick else max(args.repeats, 5)
+    sample_s = 0.05 if args.quick else 0.2
+    use_irsim = not args.no_irsim and irsim_available()
+    if args.api_only:
+        ok_api, api_rows = api_table(args, rounds, sample_s, use_irsim)
+        if args.json:
+            args.json.write_text(
+                json.dumps({"api": [r.__dict__ for r in api_rows]}, indent=1) + "\n"
+            )
+        return 0 if ok_api else 1
 
     worlds = [room_world(m) for m in (10, 50, 200, 1000)]
     for name in ("scene1", "scene2", "office"):
@@ -457,7 +548,6 @@ def main(argv: list[str] | None = None) -> int:
             worlds.append(load_world(name))
         except Exception as err:  # built-in worlds are another module's; report, go on
             print(f"(skipping {name}: {err})", file=sys.stderr)
-    use_irsim = not args.no_irsim and irsim_available()
     rows: list[Row] = []
     with tempfile.TemporaryDirectory() as tmp:
         for w in worlds:
@@ -501,16 +591,7 @@ def main(argv: list[str] | None = None) -> int:
         f">= {TARGET_1000:,.0f} at 1000: {'met' if ok1000 else 'NOT met'} "
         f"({fmt(by_name['room-1000'].kernel)})"
     )
-    api_rows = []
-    with tempfile.TemporaryDirectory() as tmp:
-        for w in (room_world(48), map_world()):
-            poses = free_poses(w, 100 if args.quick else 400)
-            api_row = measure_api(w, poses, repeats)
-            if use_irsim:
-                few = poses[: 10 if w.name.startswith("map-") or args.quick else 40]
-                measure_irsim_api(w, few, max(3, repeats // 2), api_row, Path(tmp))
-            api_rows.append(api_row)
-    ok_api = print_api(api_rows)
+    ok_api, api_rows = api_table(args, rounds, sample_s, use_irsim)
     if args.json:
         figures = {"kernel": [r.__dict__ for r in rows], "api": [r.__dict__ for r in api_rows]}
         args.json.write_text(json.dumps(figures, indent=1) + "\n")
