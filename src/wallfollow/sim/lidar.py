@@ -844,47 +844,48 @@ def cast_ranges_grid(
         half = math.sqrt(rad * rad - dy * dy)
         i_lo = max(math.floor((ox_m - half - x0) / cell), 0)
         i_hi = min(math.floor((ox_m + half - x0) / cell), nx - 1)
-        for i in range(int(i_lo), int(i_hi) + 1):
-            c = j * nx + i
-            for p in range(start[c], start[c + 1]):
-                q = items[p]
-                bit = np.uint64(1) << np.uint64(q & 63)
-                word = seen[q >> 6]
-                if word & bit:
+        if i_lo > i_hi:
+            continue
+        # The row's cells i_lo..i_hi are consecutive, so their lists are one run of items.
+        for p in range(start[j * nx + int(i_lo)], start[j * nx + int(i_hi) + 1]):
+            q = items[p]
+            bit = np.uint64(1) << np.uint64(q & 63)
+            word = seen[q >> 6]
+            if word & bit:
+                continue
+            seen[q >> 6] = word | bit
+            if q < m:
+                ax, ay, bx, by = _segment_in_sensor_frame(segments, q, ox_m, oy_m, cy, sy)
+                kind, k_lo, k_hi, turn = _segment_window(
+                    ax, ay, bx, by, rmax2, angle_min_rad, inc_abs, forward
+                )
+                if kind == _SKIP:
                     continue
-                seen[q >> 6] = word | bit
-                if q < m:
-                    ax, ay, bx, by = _segment_in_sensor_frame(segments, q, ox_m, oy_m, cy, sy)
-                    kind, k_lo, k_hi, turn = _segment_window(
-                        ax, ay, bx, by, rmax2, angle_min_rad, inc_abs, forward
-                    )
-                    if kind == _SKIP:
-                        continue
-                    if kind == _ALL_BEAMS:
-                        _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
-                        continue
-                    for w in range(-1, 2):
-                        lo, hi = _clamp_window(k_lo, k_hi, w * turn, n)
-                        if lo <= hi:
-                            _segment_beams(ax, ay, bx, by, lo, hi, beam_cos, beam_sin, out)
-                else:
-                    qx, qy, r = _circle_in_sensor_frame(circles, q - m, ox_m, oy_m, cy, sy)
-                    kind, k_lo, k_hi, turn = _circle_window(
-                        qx, qy, r, range_max_m, angle_min_rad, inc_abs, forward
-                    )
-                    if kind == _SKIP:
-                        continue
-                    if kind == _INSIDE:
-                        for k in range(n):
-                            out[k] = 0.0
-                        continue
-                    if kind == _ALL_BEAMS:
-                        _circle_beams(qx, qy, r, 0, n - 1, beam_cos, beam_sin, out)
-                        continue
-                    for w in range(-1, 2):
-                        lo, hi = _clamp_window(k_lo, k_hi, w * turn, n)
-                        if lo <= hi:
-                            _circle_beams(qx, qy, r, lo, hi, beam_cos, beam_sin, out)
+                if kind == _ALL_BEAMS:
+                    _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
+                    continue
+                for w in range(-1, 2):
+                    lo, hi = _clamp_window(k_lo, k_hi, w * turn, n)
+                    if lo <= hi:
+                        _segment_beams(ax, ay, bx, by, lo, hi, beam_cos, beam_sin, out)
+            else:
+                qx, qy, r = _circle_in_sensor_frame(circles, q - m, ox_m, oy_m, cy, sy)
+                kind, k_lo, k_hi, turn = _circle_window(
+                    qx, qy, r, range_max_m, angle_min_rad, inc_abs, forward
+                )
+                if kind == _SKIP:
+                    continue
+                if kind == _INSIDE:
+                    for k in range(n):
+                        out[k] = 0.0
+                    continue
+                if kind == _ALL_BEAMS:
+                    _circle_beams(qx, qy, r, 0, n - 1, beam_cos, beam_sin, out)
+                    continue
+                for w in range(-1, 2):
+                    lo, hi = _clamp_window(k_lo, k_hi, w * turn, n)
+                    if lo <= hi:
+                        _circle_beams(qx, qy, r, lo, hi, beam_cos, beam_sin, out)
     for k in range(n):
         if out[k] > range_max_m:
             out[k] = math.inf
@@ -1483,7 +1484,7 @@ class Lidar:
             else:
                 # Another type or a bad value: LaserScan converts it or says what is wrong.
                 return self._checked_scan(out, stamp_s)
-        out.flags.writeable = False
+        out.setflags(write=False)  # a third of the cost of ``out.flags.writeable = False``
         scan = object.__new__(LaserScan)
         fields_ = vars(scan)
         fields_.update(self._scan_fields)
