@@ -16,10 +16,22 @@ candidate segment with each beam of its window (the same arithmetic and toleranc
 spatial index can shrink but not the intersections themselves. Its working set (a few
 kB per scan) stays in L1/L2, so the bound is arithmetic, not memory bandwidth.
 
-The kernel is ``cast_ranges_batch`` from the same sensor poses. Worlds: ``room-48``
-(bench_lidar's room with boxes) and ``map-2200`` (bench_lidar's office cut into ~2200
-short pieces, like a map_server occupancy map). Medians over ``--repeats`` runs; the
-fraction ``limit / kernel`` is measured in one process, a few seconds apart.
+Two limits are timed: ``limit`` replays the kernel's windows (padded by one beam), and
+``tight`` the same candidates with only the 1e-4 rad of ``PAD_RAD`` around their exact
+angular intervals (both are checked to give the kernel's ranges). The
+limit loop still pays a loop start per candidate, which on a map of short segments (a
+few beams each) is most of its time, so ``ns/test`` there is not the arithmetic's
+throughput: the limit bounds this algorithm, not the hardware's peak.
+
+The kernels are ``cast_ranges_batch`` (every segment) and, on a world that ``Lidar``
+casts over its grid (more than ``CULL_MIN_ITEMS`` obstacles), ``scan_ranges_many`` over
+that grid, noise-free, from the same sensor poses; ``limit/kernel`` uses the faster of
+the two. Worlds: ``room-48`` (bench_lidar's room with boxes) and ``map-2200``
+(bench_lidar's office cut into ~2200 short pieces, like a map_server occupancy map).
+Every figure is the median over ``--repeats`` interleaved rounds of process CPU time
+(each round times every kernel once, ~0.2 s a sample), and a fraction is the median of
+the per-round fractions, so that it compares samples taken moments apart on a shared
+machine.
 """
 
 from __future__ import annotations
@@ -35,7 +47,16 @@ import numpy as np
 from bench_lidar import free_poses, map_world, room_world
 from numba import njit
 
-from wallfollow.sim.lidar import EPS_T_M, MIN_LENGTH_M, Lidar, LidarParams, cast_ranges_batch
+from wallfollow.sim.lidar import (
+    CULL_MIN_ITEMS,
+    EPS_T_M,
+    MIN_LENGTH_M,
+    Lidar,
+    LidarParams,
+    cast_ranges_batch,
+    scan_ranges_many,
+)
+from wallfollow.sim.spatial_index import grid_cells
 
 TARGET_FRACTION = 0.5
 PAPER = LidarParams()
@@ -43,9 +64,11 @@ PAD_RAD = 1e-4  # the kernel's padding beyond one beam
 
 
 @njit(cache=True)
-def candidates(segments, origins, angle_min, inc, n, rmax):  # type: ignore[no-untyped-def]
+def candidates(segments, origins, angle_min, inc, n, rmax, pad_beams):  # type: ignore[no-untyped-def]
     """Per scan, the segments in range with their beam windows: ``(K, 4)`` sensor-frame
-    end points, ``(K, 2)`` inclusive beam windows and ``(P + 1,)`` offsets."""
+    end points, ``(K, 2)`` inclusive beam windows and ``(P + 1,)`` offsets. A window is
+    the segment's exact angular interval (``math.atan2``) padded by ``pad_beams`` beams
+    and ``PAD_RAD``: 1 is the kernel's padding, 0 only the tolerance's."""
     seg_out = np.empty((origins.shape[0] * segments.shape[0] * 2 + 1, 4))
     win_out = np.empty((seg_out.shape[0], 2), dtype=np.int64)
     offsets = np.zeros(origins.shape[0] + 1, dtype=np.int64)
@@ -73,7 +96,7 @@ def candidates(segments, origins, angle_min, inc, n, rmax):  # type: ignore[no-u
             elif delta < -math.pi:
                 delta += 2 * math.pi
             start = pa if delta >= 0 else pb
-            pad = inc + PAD_RAD
+            pad = pad_beams * inc + PAD_RAD
             off = (start - angle_min) % (2 * math.pi)
             lo_f, hi_f = (off - pad) / inc, (off + abs(delta) + pad) / inc
             turn = 2 * math.pi / inc
@@ -121,64 +144,106 @@ def limit_kernel(cand, win, offsets, beam_cos, beam_sin, rmax, out):  # type: ig
                 best_row[k] = math.inf
 
 
-def _median_s(run, repeats: int) -> float:  # type: ignore[no-untyped-def]
-    run()
-    samples = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
+def interleaved_s(runs: dict, rounds: int, sample_s: float) -> dict:  # type: ignore[type-arg]
+    """Per round, each run's process CPU seconds per call, the runs one after the other
+    within a round (so their ratios compare samples taken moments apart), each sample
+    about ``sample_s`` long."""
+    counts = {}
+    for name, run in runs.items():
         run()
-        samples.append(time.perf_counter() - t0)
-    return statistics.median(samples)
+        t0 = time.process_time()
+        run()
+        counts[name] = max(1, round(sample_s / max(time.process_time() - t0, 1e-6)))
+    samples: dict = {name: [] for name in runs}  # type: ignore[type-arg]
+    for _ in range(rounds):
+        for name, run in runs.items():
+            t0 = time.process_time()
+            for _ in range(counts[name]):
+                run()
+            samples[name].append((time.process_time() - t0) / counts[name])
+    return samples
 
 
-def measure(world, poses: np.ndarray, bc: np.ndarray, bs: np.ndarray, repeats: int) -> tuple:  # type: ignore[no-untyped-def, type-arg]
-    """(candidates, beam tests, kernel s, limit s) over ``poses`` in ``world``."""
+def measure(world, poses: np.ndarray, lidar: Lidar, rounds: int, sample_s: float) -> dict:  # type: ignore[no-untyped-def, type-arg]
+    """Candidates and beam tests per scan, and the per-round CPU seconds of the kernels
+    and of the limit with the kernel's windows and with tight ones, over ``poses``."""
     q = PAPER
+    bc, bs = np.array(lidar.beam_cos), np.array(lidar.beam_sin)
     seg = np.array(world.segments)
     circ = np.array(world.circles)
     out = np.empty((poses.shape[0], q.num_beams))
     ref = np.empty_like(out)
     layout = (q.angle_min_rad, q.angle_increment_rad)
-    cand, win, offsets = candidates(seg, poses, *layout, q.num_beams, q.range_max_m)
-    limit_kernel(cand, win, offsets, bc, bs, q.range_max_m, out)
     cast_ranges_batch(seg, circ, poses, *layout, bc, bs, q.range_max_m, ref)
-    # The micro-kernel does the kernel's intersections: the same ranges.
-    assert np.array_equal(np.isfinite(out), np.isfinite(ref)), world.name
-    both = np.isfinite(ref)
-    assert np.abs(out[both] - ref[both]).max(initial=0.0) < 1e-9, world.name
-    kernel_s = _median_s(
-        lambda: cast_ranges_batch(seg, circ, poses, *layout, bc, bs, q.range_max_m, ref), repeats
-    )
-    limit_s = _median_s(lambda: limit_kernel(cand, win, offsets, bc, bs, q.range_max_m, out), repeats)
-    return cand.shape[0], int((win[:, 1] - win[:, 0] + 1).sum()), kernel_s, limit_s
+    cands = {}
+    for tag, pad_beams in (("limit", 1.0), ("tight", 0.0)):
+        cand, win, offsets = candidates(seg, poses, *layout, q.num_beams, q.range_max_m, pad_beams)
+        limit_kernel(cand, win, offsets, bc, bs, q.range_max_m, out)
+        # The micro-kernel does the kernel's intersections: the same ranges.
+        assert np.array_equal(np.isfinite(out), np.isfinite(ref)), (world.name, tag)
+        both = np.isfinite(ref)
+        assert np.abs(out[both] - ref[both]).max(initial=0.0) < 1e-9, (world.name, tag)
+        cands[tag] = (cand, win, offsets)
+    runs = {
+        "kernel": lambda: cast_ranges_batch(seg, circ, poses, *layout, bc, bs, q.range_max_m, ref),
+        "limit": lambda: limit_kernel(*cands["limit"], bc, bs, q.range_max_m, out),
+        "tight": lambda: limit_kernel(*cands["tight"], bc, bs, q.range_max_m, out),
+    }
+    # The grid Lidar casts with: the world's, for more than CULL_MIN_ITEMS obstacles.
+    if seg.shape[0] + circ.shape[0] > CULL_MIN_ITEMS and grid_cells(world.grid) > 1:
+        grid = world.grid
+        settings = lidar.settings.copy()
+        none = np.empty((poses.shape[0], 0))
+        runs["grid"] = lambda: scan_ranges_many(
+            seg, circ, poses, settings, bc, bs, none, none, ref, grid
+        )
+    samples = interleaved_s(runs, rounds, sample_s)
+    cand, win, _ = cands["limit"]
+    return {
+        "cand": cand.shape[0],
+        "tests": int((win[:, 1] - win[:, 0] + 1).sum()),
+        "tight_tests": int((cands["tight"][1][:, 1] - cands["tight"][1][:, 0] + 1).sum()),
+        "samples": samples,
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--poses", type=int, default=2000)
-    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--repeats", type=int, default=7, help="interleaved rounds")
     args = ap.parse_args(argv)
     q = PAPER
     lidar = Lidar(q)
-    bc, bs = np.array(lidar.beam_cos), np.array(lidar.beam_sin)
     print(f"bench_lidar_limit: {q.num_beams} beams, range_max {q.range_max_m:g} m, {args.poses} poses, "
-          f"medians of {args.repeats}; {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}")  # fmt: skip
-    head = (f"{'world':<9} {'seg':>5} {'cand/scan':>9} {'tests/scan':>10} {'kernel us':>9} "
-            f"{'limit us':>8} {'ns/test':>7} {'limit/kernel':>12}")  # fmt: skip
+          f"medians of {args.repeats} interleaved rounds of CPU time; {os.cpu_count()} CPUs, "
+          f"load {os.getloadavg()[0]:.1f}")  # fmt: skip
+    head = (f"{'world':<9} {'seg':>5} {'cand/scan':>9} {'tests/scan':>10} {'tight':>6} "
+            f"{'kernel us':>9} {'grid us':>8} {'limit us':>8} {'tight us':>8} {'ns/test':>7} "
+            f"{'limit/kernel':>12} {'tight/kernel':>12}")  # fmt: skip
     print(head)
     print("-" * len(head))
     ok = True
     for world in (room_world(48), map_world()):
         poses = free_poses(world, args.poses)
-        n_cand, tests, kernel_s, limit_s = measure(world, poses, bc, bs, args.repeats)
+        m = measure(world, poses, lidar, args.repeats, 0.2)
         p = poses.shape[0]
-        frac = limit_s / kernel_s
+        s = m["samples"]
+        # The kernel Lidar runs: over the grid where it has one (more than CULL_MIN_ITEMS).
+        best = [min(ks) for ks in zip(s["kernel"], s.get("grid", s["kernel"]), strict=True)]
+
+        def med(name: str, s: dict = s, p: int = p) -> float:  # type: ignore[type-arg]
+            return statistics.median(s[name]) / p * 1e6
+
+        frac = statistics.median(a / b for a, b in zip(s["limit"], best, strict=True))
+        tight = statistics.median(a / b for a, b in zip(s["tight"], best, strict=True))
         ok &= frac >= TARGET_FRACTION
-        print(f"{world.name:<9} {world.num_segments:>5} {n_cand / p:9.1f} {tests / p:10.0f} "
-              f"{kernel_s / p * 1e6:9.2f} {limit_s / p * 1e6:8.2f} {limit_s / tests * 1e9:7.2f} "
-              f"{frac:12.0%}")  # fmt: skip
-    print(f"target: the kernel at >= {TARGET_FRACTION:.0%} of the limit on both worlds: "
-          f"{'met' if ok else 'NOT met'}")  # fmt: skip
+        grid_us = f"{med('grid'):8.2f}" if "grid" in s else f"{'-':>8}"
+        print(f"{world.name:<9} {world.num_segments:>5} {m['cand'] / p:9.1f} {m['tests'] / p:10.0f} "
+              f"{m['tight_tests'] / p:6.0f} {med('kernel'):9.2f} {grid_us} {med('limit'):8.2f} "
+              f"{med('tight'):8.2f} {med('limit') * p * 1e3 / m['tests']:7.2f} {frac:12.0%} "
+              f"{tight:12.0%}")  # fmt: skip
+    print(f"target: the kernel at >= {TARGET_FRACTION:.0%} of the limit on both worlds "
+          f"(limit / the faster of kernel and grid): {'met' if ok else 'NOT met'}")  # fmt: skip
     return 0 if ok else 1
 
 
