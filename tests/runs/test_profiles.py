@@ -11,7 +11,7 @@ import pytest
 
 from wallfollow.errors import ConfigError
 from wallfollow.runs.metrics import json_safe
-from wallfollow.runs.profiles import PROFILES, Profile, get_profile, profile_names
+from wallfollow.runs.profiles import PROFILES, Profile, body_stop_lead_s, get_profile, profile_names
 
 
 def test_names_and_descriptions_listed_without_building():
@@ -134,3 +134,14 @@ def test_the_turn_rate_limit_is_the_profiles_own_field() -> None:
     with pytest.raises(ConfigError) as err:
         dataclasses.replace(prof, w_max_radps=0.0)
     assert err.value.field == "w_max_radps"
+
+
+def test_the_body_stop_lead_covers_the_paper_robots_latency_and_braking():
+    sim, robot = get_profile("paper-sim"), get_profile("paper-robot")
+    assert sim.dvw_params("right").body_stop_lead_s == 0.0  # a fresh scan and an ideal drive
+    lead = robot.dvw_params("right").body_stop_lead_s
+    # a scan up to one period old (one step of it is paper-sim's), the drive's delay,
+    # braking from v_max at 1 m/s^2
+    assert lead == pytest.approx((1.0 / 5.5 - 0.1) + 0.2 + 0.6 / (2.0 * 1.0))
+    assert body_stop_lead_s(sim.robot, sim.scan_period_s, sim.dt_s, sim.v_max_mps) == 0.0
+    assert robot.dvw_params("right", {"body_stop_lead_s": 0.0}).body_stop_lead_s == 0.0  # a user may turn it off

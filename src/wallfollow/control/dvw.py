@@ -38,6 +38,23 @@ class _Lookup(NamedTuple):
     front_cos: list[float]
 
 
+class _Lookups(NamedTuple):
+    """The two lookups of one scan shape and the exact test that picks one.
+
+    ``full`` holds every beam of ``BeamTables``; ``short`` only the wall beams and
+    eq. (3)'s, without the body stop's. The body stop (``dvw_core.body_blocked``) loops
+    in Python over every beam ahead of the axle, yet it can only fire on a reading
+    ``<= r_safe_m + v * body_stop_lead_s <= reach_m`` (``v <= v_max_mps``, and -inf
+    reads as 0): when the smallest raw range of the ``body`` beams (NaN ignored) exceeds
+    ``reach_m``, it cannot fire, and ``short`` gives the same command without the loop.
+    """
+
+    full: _Lookup
+    short: _Lookup
+    body: npt.NDArray[np.intp]
+    reach_m: float
+
+
 def _python_lookup(tables: BeamTables) -> _Lookup:
     used = sorted({int(i) for i in (*tables.wall_idx, *tables.front_idx) if i >= 0})
     local = {i: k for k, i in enumerate(used)}
@@ -52,6 +69,18 @@ def _python_lookup(tables: BeamTables) -> _Lookup:
         tables.wall_sin.tolist(),
         remap(tables.front_idx),
         tables.front_cos.tolist(),
+    )
+
+
+def _python_lookups(tables: BeamTables, params: DVWParams) -> _Lookups:
+    n = params.n_front_beams
+    body = tables.front_idx[n:]
+    short = tables._replace(front_idx=tables.front_idx[:n], front_cos=tables.front_cos[:n])
+    return _Lookups(
+        _python_lookup(tables),
+        _python_lookup(short),
+        np.array(body[body >= 0], dtype=np.intp),
+        params.r_safe_m + params.v_max_mps * params.body_stop_lead_s,
     )
 
 
@@ -87,7 +116,7 @@ class DVWController:
         self._n_wall = len(params.wall_beam_angles_rad)
         self._out = [0.0] * core.out_size(self._n_wall)
         self._key: tuple[float, float, int] | None = None
-        self._lookup: _Lookup | None = None
+        self._lookups: _Lookups | None = None
         self.reset()
 
     @property
@@ -107,13 +136,17 @@ class DVWController:
     def compute_command(self, scan: LaserScan) -> Command:
         """One control step on ``scan`` (a ``wallfollow.LaserScan``); always finite."""
         key = scan.metadata_key
-        lookup = self._lookup
-        if key != self._key or lookup is None:
-            lookup = self._lookup = _python_lookup(beam_tables(self._params, scan))
+        lookups = self._lookups
+        if key != self._key or lookups is None:
+            lookups = self._lookups = _python_lookups(beam_tables(self._params, scan), self._params)
             self._key = key
+        ranges = scan.ranges_m
+        lookup = lookups.short
+        if lookups.body.size and not np.fmin.reduce(ranges[lookups.body]) > lookups.reach_m:
+            lookup = lookups.full
         out = self._out
         core.dvw_step(
-            scan.ranges_m[lookup.gather].tolist(),
+            ranges[lookup.gather].tolist(),
             scan.range_min_m,
             scan.range_max_m,
             lookup.wall_idx,

@@ -82,6 +82,7 @@ __all__ = [
     "O_W",
     "PARAM_NAMES",
     "P_AXLE",
+    "P_BODY_LEAD",
     "P_D_EFFECT",
     "P_D_WALL",
     "P_FIT_RANGE",
@@ -154,7 +155,8 @@ P_SEARCH_W = 14
 P_STOP_TURN_W = 15
 P_W_MAX = 16  # inf: no turn-rate limit
 P_N_FRONT = 17  # how many of the front beams are eq. (3)'s; the body stop's beams follow
-P_SIZE = 18
+P_BODY_LEAD = 18  # s of travel at eq. (8)'s speed the body stop adds to r_safe (0: none)
+P_SIZE = 19
 #: ``DVWParams`` field (or property) behind each ``P_*`` index (``side`` is packed as -1 / +1).
 PARAM_NAMES = (
     "fit_range_m",
@@ -175,6 +177,7 @@ PARAM_NAMES = (
     "stop_turn_w_radps",
     "w_max_radps",
     "n_front_beams",
+    "body_stop_lead_s",
 )
 
 S_HAS_PREV = 0  # 1.0 when the previous call fitted a wall (derivative memory is valid)
@@ -314,10 +317,11 @@ def body_blocked(
     front_cos: FloatSeq,
     start: int,
     r_safe_m: float,
+    lead_m: float,
 ) -> bool:
-    """True when a beam ahead of the axle reads ``<= r_safe_m`` inside the path the body
-    sweeps: within ``BODY_HALF_WIDTH_SHARE * r_safe_m`` of the heading line (a safety
-    addition).
+    """True when a beam ahead of the axle reads ``<= r_safe_m + lead_m`` inside the path
+    the body sweeps: within ``BODY_HALF_WIDTH_SHARE * r_safe_m`` of the heading line (a
+    safety addition).
 
     ``front_idx[start:]`` are the beams ahead of the axle (``|angle| < 90 deg``), with
     their cosines in ``front_cos``. The
@@ -326,15 +330,18 @@ def body_blocked(
     on touches it. A circular body that moves forward can only touch what is ahead of its
     axle, in the corridor it sweeps, so a return there within ``r_safe_m`` stops the robot
     too; the stop turn then turns it on the spot until that return is beside it. A return
-    beside the body, outside that corridor, is passed and stops nothing. Readings follow
-    :func:`front_reading` (``-inf`` is 0, an error or ``< range_min`` is unknown and
-    stops nothing).
+    beside the body, outside that corridor, is passed and stops nothing. ``lead_m`` (>= 0)
+    is the way the robot still goes after the scan before it stands (its speed times
+    ``DVWParams.body_stop_lead_s``): a robot whose scans are old or whose drive acts late
+    must stop that much earlier. Readings follow :func:`front_reading` (``-inf`` is 0, an
+    error or ``< range_min`` is unknown and stops nothing).
     """
+    stop_m = r_safe_m + lead_m
     for k in range(start, len(front_idx)):
         i = front_idx[k]
         if i >= 0:
             value = front_reading(ranges[i], range_min_m, range_max_m, math.inf)
-            if value <= r_safe_m:
+            if value <= stop_m:
                 c = front_cos[k]
                 if value * math.sqrt(max(0.0, 1.0 - c * c)) <= BODY_HALF_WIDTH_SHARE * r_safe_m:
                     return True
@@ -539,11 +546,12 @@ def dvw_step(
     d_o, blocked = front_distance(
         ranges, range_min_m, range_max_m, front_idx[:n_front], front_cos[:n_front], params[P_FRONT_CLIP], r_safe
     )
+    v = speed_law(d_o, r_safe, params[P_D_EFFECT], params[P_V_MAX])
     if not blocked:
-        blocked = body_blocked(ranges, range_min_m, range_max_m, front_idx, front_cos, n_front, r_safe)
-    v = 0.0
-    if not blocked:
-        v = speed_law(d_o, r_safe, params[P_D_EFFECT], params[P_V_MAX])
+        lead_m = v * params[P_BODY_LEAD]
+        blocked = body_blocked(ranges, range_min_m, range_max_m, front_idx, front_cos, n_front, r_safe, lead_m)
+    if blocked:
+        v = 0.0
 
     n_valid = wall_points(
         ranges, range_min_m, range_max_m, wall_idx, wall_cos, wall_sin,

@@ -48,6 +48,7 @@ PARAM_BOUNDS: dict[str, tuple[float, float]] = {
     "search_v_mps": (0.0, 20.0),
     "search_w_radps": (0.0, 20.0),
     "stop_turn_w_radps": (0.0, 20.0),
+    "body_stop_lead_s": (0.0, 10.0),
 }
 #: The largest finite turn-rate limit, rad/s (``w_max_radps``; ``inf`` is no limit).
 MAX_W_MAX_RADPS = 100.0
@@ -112,6 +113,15 @@ class DVWParams:
         w_max_radps: turn-rate limit of every command, rad/s, > 0; ``inf`` (or None)
             for none, the paper's setting. A faster command is scaled, v with w, so
             its arc is kept (``dvw_core.limit_turn_rate``).
+        body_stop_lead_s: the body stop (``dvw_core.body_blocked``, a safety addition)
+            fires at ``r_safe_m + v * body_stop_lead_s`` ahead instead of ``r_safe_m``,
+            with ``v`` eq. (8)'s speed of the step, seconds, >= 0. ``r_safe_m`` less the
+            body's radius covers the way of one control step on a fresh scan with an
+            ideal drive; a robot whose scans are up to a scan period old, whose drive
+            acts after a delay and brakes at a finite rate goes further before it stands,
+            and this is that extra time (the ``paper-robot`` profile sets it from its
+            scan period, delay and wheel acceleration, docs/reproduction.md). The
+            default 0 is the stop at ``r_safe_m`` alone, as in ``paper-sim``.
 
     Every number also lies within its ``PARAM_BOUNDS`` range (``hold_steps`` at most
     ``MAX_HOLD_STEPS``), so every accepted set gives finite commands.
@@ -140,6 +150,7 @@ class DVWParams:
     # The safety additions' numbers (docs/controller.md, "Safety additions beyond the paper").
     stop_turn_w_radps: float = 0.5
     w_max_radps: float = math.inf
+    body_stop_lead_s: float = 0.0
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -156,7 +167,11 @@ class DVWParams:
         for name in positive:
             if not getattr(self, name) > 0.0:
                 raise _fail(name, f"must be > 0, got {getattr(self, name)}")
-        for name in ("kp_theta", "kd_theta", "kp_d", "kd_d", "search_v_mps", "search_w_radps", "stop_turn_w_radps"):
+        non_negative = (
+            "kp_theta", "kd_theta", "kp_d", "kd_d", "search_v_mps", "search_w_radps", "stop_turn_w_radps",
+            "body_stop_lead_s",
+        )  # fmt: skip
+        for name in non_negative:
             if getattr(self, name) < 0.0:
                 raise _fail(name, f"must be >= 0, got {getattr(self, name)}")
         if self.stop_turn_w_radps > self.w_max_radps:

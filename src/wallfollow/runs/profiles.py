@@ -35,6 +35,7 @@ __all__ = [
     "PAPER_ROBOT_W_MAX_RADPS",
     "PROFILES",
     "Profile",
+    "body_stop_lead_s",
     "get_profile",
     "paper_robot",
     "paper_sim",
@@ -58,8 +59,10 @@ class Profile:
             (``scan_period_s = 1 / lidar.rate_hz``); a period longer than ``dt_s`` makes
             the controller reuse the latest scan.
         dvw_overrides: further ``DVWParams`` fields this profile sets, as
-            ``(key, value)`` pairs with SI keys (empty for both built-in profiles: the
-            paper kept its gains between simulation and robot).
+            ``(key, value)`` pairs with SI keys. The paper kept its gains between
+            simulation and robot, so ``paper-sim`` sets none and ``paper-robot`` only the
+            safety addition that depends on its timing, ``body_stop_lead_s``
+            (:func:`body_stop_lead_s`).
         w_max_radps: the robot's turn-rate limit every controller is built with, rad/s
             (DVW's ``w_max_radps``, the baselines' ``BaselineParams.w_max_radps``);
             ``inf`` for none (``paper-sim``: the paper's ideal drive).
@@ -161,6 +164,20 @@ _ROBOT_DESCRIPTION = (
 PAPER_ROBOT_W_MAX_RADPS = math.pi
 
 
+def body_stop_lead_s(robot: RobotParams, scan_period_s: float, dt_s: float, v_max_mps: float) -> float:
+    """``DVWParams.body_stop_lead_s`` for a drive, a scan period and a control step, seconds.
+
+    The body stop's own margin, ``r_safe_m`` less the body's radius (0.1 m), covers the
+    way of one control step on a fresh scan with an ideal drive: ``paper-sim``, lead 0.
+    A slower lidar's scan is up to ``scan_period_s - dt_s`` older than that when a step
+    reads it, the drive's delay passes before the stop acts, and the wheels then brake
+    at their acceleration limit ``a`` over ``v^2 / (2 a) <= v * v_max / (2 a)``. The sum
+    of those times, times the speed ``v <= v_max``, bounds the extra way.
+    """
+    braking_s = 0.0 if math.isinf(robot.wheel_accel_max_mps2) else v_max_mps / (2.0 * robot.wheel_accel_max_mps2)
+    return max(0.0, scan_period_s - dt_s) + robot.delay_s + braking_s
+
+
 def paper_sim() -> Profile:
     """The paper's simulation (Sec. IV-A), see ``docs/reproduction.md``."""
     from ..sim.lidar_presets import paper_lidar
@@ -187,19 +204,23 @@ def paper_robot() -> Profile:
     from ..sim.lidar_presets import rplidar_a1
     from ..sim.robot import RobotParams
 
+    lidar = rplidar_a1()  # the RPLIDAR A1M8 datasheet's range and rate, our noise model
+    robot = RobotParams(
+        axle_m=0.3,
+        wheel_speed_max_mps=0.8,
+        wheel_accel_max_mps2=1.0,
+        delay_s=0.2,
+        slip_sigma=0.01,
+    )
+    v_max_mps, dt_s = 0.6, 0.1
     return Profile(
         name="paper-robot",
         description=_ROBOT_DESCRIPTION,
-        lidar=rplidar_a1(),  # the RPLIDAR A1M8 datasheet's range and rate, our noise model
-        robot=RobotParams(
-            axle_m=0.3,
-            wheel_speed_max_mps=0.8,
-            wheel_accel_max_mps2=1.0,
-            delay_s=0.2,
-            slip_sigma=0.01,
-        ),
-        v_max_mps=0.6,
-        dt_s=0.1,
+        lidar=lidar,
+        robot=robot,
+        v_max_mps=v_max_mps,
+        dt_s=dt_s,
+        dvw_overrides=(("body_stop_lead_s", body_stop_lead_s(robot, 1.0 / float(lidar.rate_hz), dt_s, v_max_mps)),),
         w_max_radps=PAPER_ROBOT_W_MAX_RADPS,
     )
 

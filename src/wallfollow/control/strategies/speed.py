@@ -245,7 +245,8 @@ class _PaperSpeedLaw:
         )  # fmt: skip
         if not blocked:
             blocked = dvw_core.body_blocked(
-                scan.ranges_m, scan.range_min_m, scan.range_max_m, self._idx, self._cos, n, p.r_safe_m
+                scan.ranges_m, scan.range_min_m, scan.range_max_m, self._idx, self._cos, n, p.r_safe_m,
+                p.body_stop_lead_s * dvw_core.speed_law(d_o, p.r_safe_m, p.d_effect_m, p.v_max_mps),
             )
         v = 0.0 if blocked else dvw_core.speed_law(d_o, p.r_safe_m, p.d_effect_m, p.v_max_mps)
         return v, d_o
