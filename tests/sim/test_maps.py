@@ -14,6 +14,8 @@ from hypothesis.extra.numpy import arrays
 
 from wallfollow.errors import ConfigError
 from wallfollow.sim import maps
+from wallfollow.sim.geometry import min_distance_to_walls
+from wallfollow.sim.lidar import cast_ranges
 from wallfollow.sim.maps import (
     OccupancyMap,
     boundary_segments,
@@ -237,6 +239,63 @@ def test_merged_segments_cover_exactly_the_cell_edges(solid: np.ndarray) -> None
             key = (horizontal, p)
             assert key not in ends, f"collinear neighbours meet at {p}"
             ends[key] = True
+
+
+def _unit_edge_segments(solid: np.ndarray, resolution_m: float, origin: tuple) -> np.ndarray:
+    """Every obstacle/free unit edge as its own world-frame segment: the walls before
+    any merging, placed by ``origin`` as the module places cell corners."""
+    edges = np.array(sorted(_unit_edges_brute_force(solid)), dtype=np.float64).reshape(-1, 4)
+    local = edges * resolution_m
+    ox, oy, oyaw = origin
+    c, s = math.cos(oyaw), math.sin(oyaw)
+    out = np.empty_like(local)
+    for k in (0, 2):
+        out[:, k] = ox + c * local[:, k] - s * local[:, k + 1]
+        out[:, k + 1] = oy + s * local[:, k] + c * local[:, k + 1]
+    return out
+
+
+_GRIDS = arrays(np.bool_, st.tuples(st.integers(1, 8), st.integers(1, 8)))
+_PLACEMENTS = st.tuples(
+    st.sampled_from([0.05, 0.3, 1.0]),
+    st.floats(-20.0, 20.0),
+    st.floats(-20.0, 20.0),
+    st.floats(-math.pi, math.pi),
+)
+_POINTS = st.lists(
+    st.tuples(st.floats(-0.5, 1.5), st.floats(-0.5, 1.5), st.floats(-4.0, 4.0)),
+    min_size=1,
+    max_size=4,
+)
+
+
+@settings(max_examples=120, deadline=None)
+@given(_GRIDS, _PLACEMENTS, _POINTS)
+def test_merged_walls_scan_and_clear_like_the_unit_edges(solid, placement, points) -> None:
+    """The merged runs are the same world as the unit cell edges: lidar ranges (every
+    beam, a range that reaches across the map) and clearance agree at random poses, in
+    and around the map, to rounding."""
+    res, ox, oy, oyaw = placement
+    merged = boundary_segments(solid, res, (ox, oy, oyaw))
+    units = _unit_edge_segments(solid, res, (ox, oy, oyaw))
+    assert merged.shape[0] <= units.shape[0]
+    none = np.zeros((0, 3))
+    h, w = solid.shape
+    c, s = math.cos(oyaw), math.sin(oyaw)
+    rmax = 2.0 * res * (h + w + 2)
+    for fx, fy, yaw in points:
+        lx, ly = fx * w * res, fy * h * res  # map frame, some poses off the map
+        x, y = ox + c * lx - s * ly, oy + s * lx + c * ly
+        got, want = np.empty(90), np.empty(90)
+        cast_ranges(merged, none, x, y, yaw, -math.pi, 2 * math.pi / 90, 90, rmax, got)
+        cast_ranges(units, none, x, y, yaw, -math.pi, 2 * math.pi / 90, 90, rmax, want)
+        assert np.array_equal(np.isinf(got), np.isinf(want))
+        np.testing.assert_allclose(
+            got[np.isfinite(got)], want[np.isfinite(want)], rtol=0, atol=1e-9
+        )
+        assert min_distance_to_walls(x, y, merged) == pytest.approx(
+            min_distance_to_walls(x, y, units), rel=0, abs=1e-9
+        )
 
 
 # ---------------------------------------------------------------------- files
