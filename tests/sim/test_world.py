@@ -286,6 +286,34 @@ def test_start_clearance_boundary() -> None:
         World(seg, start=(5.0, START_CLEARANCE_M - 1e-9, 0.0))
 
 
+_MANY_SEGMENTS = np.random.default_rng(3).uniform(0.0, 10.0, (1500, 4))
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    k=st.integers(0, _MANY_SEGMENTS.shape[0] - 1),
+    t=st.floats(0.0, 1.0),
+    offset=st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3)),
+    clearance=st.floats(0.01, 0.3),
+)
+def test_pose_problem_in_a_large_world_is_the_pass_over_every_segment(
+    k, t, offset, clearance
+) -> None:
+    """In a world of many segments the start check asks the grid first; what it says
+    is what a pass over every segment says (a pose near a segment, clearances either side
+    of its distance), and it names the nearest wall."""
+    w = World(_MANY_SEGMENTS)
+    x0, y0, x1, y1 = _MANY_SEGMENTS[k]
+    px, py = x0 + t * (x1 - x0) + offset[0], y0 + t * (y1 - y0) + offset[1]
+    d = point_segment_distance(px, py, _MANY_SEGMENTS)
+    problem = w.pose_problem((px, py, 0.0), clearance_m=clearance)
+    if d.min() < clearance:
+        assert problem is not None and f"walls[{int(np.argmin(d))}])" in problem
+        assert f"{d.min():.3f} m from a wall" in problem
+    else:
+        assert problem is None
+
+
 def test_yaml_syntax_error_names_line(tmp_path: Path) -> None:
     path = write(tmp_path, "walls:\n  - [[0, 0], [1, 0]]\nside: [right\n")
     with pytest.raises(ConfigError) as info:

@@ -34,12 +34,15 @@ from .geometry import (
     segments_bounds,
 )
 from .pose import Pose, as_pose
-from .spatial_index import SegmentGrid, build_grid
+from .spatial_index import PAD_M, SegmentGrid, build_grid, min_distance
 
 __all__ = ["START_CLEARANCE_M", "World"]
 
 #: A start pose closer than this to a wall or a circle's rim is refused (metres).
 START_CLEARANCE_M = 0.05
+# ``pose_problem`` in a world of more segments than this asks the grid for the distance
+# first, and passes over every segment only when the start is within reach of one.
+_GRID_MIN_SEGMENTS = 1024
 
 
 def _readonly(a: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -163,7 +166,7 @@ class World:
             inside = np.nonzero(centre_d < self.circles[:, 2])[0]
             if inside.size:
                 return f"start {at} is inside circles[{int(inside[0])}]"
-        if self.segments.shape[0]:
+        if self.segments.shape[0] and not self._clear_by_grid(p.x, p.y, clearance_m):
             d = point_segment_distance(p.x, p.y, self.segments)
             i = int(np.argmin(d))
             if d[i] < clearance_m:
@@ -180,9 +183,7 @@ class World:
                     f"a start must be at least {clearance_m} m from every obstacle"
                 )
         containing = [
-            i
-            for i, poly in enumerate(self.polylines)
-            if poly.shape[0] >= 4 and polyline_is_closed(poly) and point_in_polygon(p.x, p.y, poly)
+            i for i in self._closed_polylines if point_in_polygon(p.x, p.y, self.polylines[i])
         ]
         if len(containing) >= 2 and len(containing) % 2 == 0:
             by_area = sorted(containing, key=lambda i: _polygon_area(self.polylines[i]))
@@ -192,6 +193,26 @@ class World:
                 f"(a closed wall that stands inside walls[{room}])"
             )
         return None
+
+    @cached_property
+    def _closed_polylines(self) -> tuple[int, ...]:
+        """Indices of the closed polylines, the only ones a point can be inside (a map's
+        walls are thousands of open 2-point polylines)."""
+        return tuple(
+            i
+            for i, poly in enumerate(self.polylines)
+            if poly.shape[0] >= 4 and polyline_is_closed(poly)
+        )
+
+    def _clear_by_grid(self, x_m: float, y_m: float, clearance_m: float) -> bool:
+        """True when the grid shows every segment at least ``clearance_m`` from the
+        point, so the pass over all of them finds nothing: the grid's distance is the
+        pass's to rounding, far below ``PAD_M``. False for a small world, which the pass
+        answers as fast."""
+        if self.segments.shape[0] <= _GRID_MIN_SEGMENTS:
+            return False
+        d = min_distance(x_m, y_m, self.segments, self.circles, self.grid)
+        return bool(d >= clearance_m + PAD_M)
 
     def _wall_name(self, segment_index: int) -> str:
         """``walls[i]`` (the polyline holding segment ``segment_index``)."""
