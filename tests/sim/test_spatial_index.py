@@ -193,6 +193,34 @@ def test_grid_layout() -> None:
     assert build_grid(wide, np.zeros((0, 3)))[0][3] <= MAX_CELLS_PER_AXIS + 1
 
 
+@settings(max_examples=100, deadline=None)
+@given(w=worlds())
+def test_every_item_is_listed_in_every_cell_its_padded_box_overlaps(w) -> None:
+    """The cell lists are the cells of each item's box (padded by PAD_M, clamped to the
+    grid), each list in ascending item order."""
+    seg, circ, cell_m = w
+    meta, start, items = build_grid(seg, circ, cell_m)
+    x0, y0, cell, nx, ny = meta
+    nx, ny = int(nx), int(ny)
+    lo = np.vstack((np.minimum(seg[:, :2], seg[:, 2:]), circ[:, :2] - circ[:, 2:])) - PAD_M
+    hi = np.vstack((np.maximum(seg[:, :2], seg[:, 2:]), circ[:, :2] + circ[:, 2:])) + PAD_M
+    n_cells = np.array([nx, ny])
+    first = np.clip(np.floor((lo - (x0, y0)) / cell).astype(int), 0, n_cells - 1)
+    last = np.clip(np.floor((hi - (x0, y0)) / cell).astype(int), 0, n_cells - 1)
+    want = {
+        (j * nx + i, k)
+        for k in range(lo.shape[0])
+        for j in range(first[k, 1], last[k, 1] + 1)
+        for i in range(first[k, 0], last[k, 0] + 1)
+    }
+    got = set()
+    for c in range(nx * ny):
+        listed = items[start[c] : start[c + 1]].tolist()
+        assert listed == sorted(set(listed))
+        got.update((c, k) for k in listed)
+    assert got == want and start[-1] == len(want)
+
+
 def test_far_queries_and_empty_sides() -> None:
     seg = np.array([[0.0, float(i), 1.0, float(i)] for i in range(30)])
     circ = np.zeros((0, 3))

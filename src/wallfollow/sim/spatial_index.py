@@ -99,21 +99,48 @@ def build_grid(
     cell = max(float(cell_m), longer / MAX_CELLS_PER_AXIS, 1e-9)
     nx = max(1, math.ceil(width / cell))
     ny = max(1, math.ceil(height / cell))
-    i0 = np.clip(np.floor((lo_x - x0) / cell).astype(np.int64), 0, nx - 1)
-    i1 = np.clip(np.floor((hi_x - x0) / cell).astype(np.int64), 0, nx - 1)
-    j0 = np.clip(np.floor((lo_y - y0) / cell).astype(np.int64), 0, ny - 1)
-    j1 = np.clip(np.floor((hi_y - y0) / cell).astype(np.int64), 0, ny - 1)
-    wide = i1 - i0 + 1
-    counts = wide * (j1 - j0 + 1)
-    item = np.repeat(np.arange(total, dtype=np.int64), counts)
-    local = np.arange(item.shape[0], dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
-    w_rep = wide[item]
-    cell_id = (j0[item] + local // w_rep) * nx + i0[item] + local % w_rep
-    order = np.argsort(cell_id, kind="stable")  # stable: ascending ids within a cell
-    cell_start = np.zeros(nx * ny + 1, dtype=np.int64)
-    np.cumsum(np.bincount(cell_id, minlength=nx * ny), out=cell_start[1:])
+    cell_start, cell_items = _file_items(lo_x, hi_x, lo_y, hi_y, x0, y0, cell, nx, ny)
     meta = np.array([x0, y0, cell, float(nx), float(ny)])
-    return meta, cell_start, np.ascontiguousarray(item[order])
+    return meta, cell_start, cell_items
+
+
+@njit(cache=True)
+def _file_items(
+    lo_x: NDArray[np.float64],
+    hi_x: NDArray[np.float64],
+    lo_y: NDArray[np.float64],
+    hi_y: NDArray[np.float64],
+    x0: float,
+    y0: float,
+    cell: float,
+    nx: int,
+    ny: int,
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """``(cell_start, cell_items)``: item ``k`` (box ``lo_x[k]..hi_x[k]`` by
+    ``lo_y[k]..hi_y[k]``) listed in every cell its box overlaps, in ascending ``k`` per
+    cell; a counting sort, two passes over the items."""
+    total = lo_x.shape[0]
+    box = np.empty((total, 4), dtype=np.int64)  # i0, i1, j0, j1
+    cell_start = np.zeros(nx * ny + 1, dtype=np.int64)
+    for k in range(total):
+        box[k, 0] = _cell_of(lo_x[k], x0, cell, nx)
+        box[k, 1] = _cell_of(hi_x[k], x0, cell, nx)
+        box[k, 2] = _cell_of(lo_y[k], y0, cell, ny)
+        box[k, 3] = _cell_of(hi_y[k], y0, cell, ny)
+        for j in range(box[k, 2], box[k, 3] + 1):
+            for i in range(box[k, 0], box[k, 1] + 1):
+                cell_start[j * nx + i + 1] += 1
+    for c in range(nx * ny):
+        cell_start[c + 1] += cell_start[c]
+    fill = cell_start[:-1].copy()
+    cell_items = np.empty(cell_start[-1], dtype=np.int64)
+    for k in range(total):
+        for j in range(box[k, 2], box[k, 3] + 1):
+            for i in range(box[k, 0], box[k, 1] + 1):
+                c = j * nx + i
+                cell_items[fill[c]] = k
+                fill[c] += 1
+    return cell_start, cell_items
 
 
 def grid_cells(grid: SegmentGrid) -> int:
