@@ -16,7 +16,8 @@ The worlds:
 * the map: by default a synthetic SLAM-like occupancy map built here (``slam_like_map``:
   a 30 m x 20 m floor of rooms, doorways and furniture at 5 cm cells, walls with ragged
   edges, as a SLAM map of a real building has), which ``maps.boundary_segments``
-  turns into 3802 wall segments (median length 0.05 m); ``--map`` takes any ROS map_server YAML
+  turns into 3802 wall segments (its 7600 cell edges merged along grid lines, median
+  length 0.05 m); ``--map`` takes any ROS map_server YAML
   instead (with ``--start X,Y,YAW`` when the file has no start pose).
 
 Figures: median steps/s over ``--repeats`` runs per world and path, and the per-step cost

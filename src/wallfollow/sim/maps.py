@@ -25,6 +25,10 @@ Walls: every edge between an obstacle cell and a free cell becomes a wall segmen
 runs of such edges along one grid line are merged into one long segment. Ranges cast
 against these segments are exact to the cell geometry (each cell is a solid square),
 and the number of segments grows with the length of the boundaries, not the map area.
+The runs are the fewest segments that cover exactly those edges: a segment inside the
+edges lies on one grid line and cannot bridge a gap, so each run takes one. A staircase
+(a diagonal wall drawn in cells) therefore keeps a segment per step; any fewer segments
+would be a different wall.
 """
 
 from __future__ import annotations
