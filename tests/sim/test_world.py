@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import pickle
 import sys
 import textwrap
 from pathlib import Path
@@ -102,6 +103,26 @@ def test_world_arrays_are_read_only_copies() -> None:
     with pytest.raises(ValueError):
         w.segments[0, 0] = 1.0
     assert "segments=1" in repr(w)
+
+
+@pytest.mark.parametrize("name", ["office", "nav2_depot"])
+def test_pickle_keeps_the_world_and_rebuilds_segment_polylines(name: str) -> None:
+    """A drawn world pickles its polylines; a map's per-segment polylines are read-only
+    views of its segments, rebuilt on unpickling, so the pickle is about the arrays'
+    size (a worker gets a map world quickly)."""
+    w = load_world(name)
+    grid_bytes = sum(a.nbytes for a in w.grid)
+    copy = pickle.loads(pickle.dumps(w))
+    assert copy.name == w.name and copy.start == w.start and copy.side == w.side
+    np.testing.assert_array_equal(copy.segments, w.segments)
+    assert len(copy.polylines) == len(w.polylines)
+    for a, b in zip(copy.polylines, w.polylines, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert all(a.tobytes() == b.tobytes() for a, b in zip(copy.grid, w.grid, strict=True))
+    assert copy.pose_problem(w.start) is None
+    if name == "nav2_depot":
+        assert not w.polylines[0].flags.writeable
+        assert len(pickle.dumps(w)) < 2 * (w.segments.nbytes + grid_bytes)
 
 
 def test_distance_to_obstacles() -> None:

@@ -108,13 +108,15 @@ class World:
             )
         if self.side is not None:
             check_side(self.side, source=src)
-        if self.polylines:
+        given = bool(self.polylines)
+        if given:
             polys = tuple(
                 _readonly(np.asarray(p, dtype=np.float64).reshape(-1, 2)) for p in self.polylines
             )
         else:
-            polys = tuple(_readonly(row.reshape(2, 2)) for row in seg)
+            polys = _segment_polylines(self.segments)
         set_(self, "polylines", polys)
+        set_(self, "_polylines_are_segments", not given)
         if self.start is not None:
             try:
                 start = as_pose(self.start)
@@ -124,6 +126,19 @@ class World:
             problem = self.pose_problem(start)
             if problem is not None:
                 raise ConfigError(problem, source=src, field="start")
+
+    def __getstate__(self) -> dict[str, Any]:
+        """What pickling keeps: a map's thousands of 2-point polylines are views of the
+        segments, rebuilt from them on unpickling instead of pickled one by one."""
+        state = dict(self.__dict__)
+        if state["_polylines_are_segments"]:
+            state["polylines"] = ()
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        if state["_polylines_are_segments"]:
+            object.__setattr__(self, "polylines", _segment_polylines(self.segments))
 
     def __repr__(self) -> str:
         return (
@@ -229,6 +244,12 @@ def _polygon_area(points: NDArray[np.float64]) -> float:
     """Unsigned shoelace area of a closed ``(K, 2)`` polyline, square metres."""
     x, y = points[:, 0], points[:, 1]
     return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+
+def _segment_polylines(segments: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+    """Each ``(M, 4)`` segment row as its own ``(2, 2)`` polyline: views of ``segments``,
+    no copies (read-only when it is)."""
+    return tuple(segments.reshape(-1, 2, 2))
 
 
 def _table(
