@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import pickle
 import sys
 import textwrap
 from pathlib import Path
@@ -102,6 +103,26 @@ def test_world_arrays_are_read_only_copies() -> None:
     with pytest.raises(ValueError):
         w.segments[0, 0] = 1.0
     assert "segments=1" in repr(w)
+
+
+@pytest.mark.parametrize("name", ["office", "nav2_depot"])
+def test_pickle_keeps_the_world_and_rebuilds_segment_polylines(name: str) -> None:
+    """A drawn world pickles its polylines; a map's per-segment polylines are read-only
+    views of its segments, rebuilt on unpickling, so the pickle is about the arrays'
+    size (a worker gets a map world quickly)."""
+    w = load_world(name)
+    grid_bytes = sum(a.nbytes for a in w.grid)
+    copy = pickle.loads(pickle.dumps(w))
+    assert copy.name == w.name and copy.start == w.start and copy.side == w.side
+    np.testing.assert_array_equal(copy.segments, w.segments)
+    assert len(copy.polylines) == len(w.polylines)
+    for a, b in zip(copy.polylines, w.polylines, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert all(a.tobytes() == b.tobytes() for a, b in zip(copy.grid, w.grid, strict=True))
+    assert copy.pose_problem(w.start) is None
+    if name == "nav2_depot":
+        assert not w.polylines[0].flags.writeable
+        assert len(pickle.dumps(w)) < 2 * (w.segments.nbytes + grid_bytes)
 
 
 def test_distance_to_obstacles() -> None:
@@ -284,6 +305,34 @@ def test_start_clearance_boundary() -> None:
     assert World(seg, start=(5.0, START_CLEARANCE_M + 1e-9, 0.0)).start is not None
     with pytest.raises(ConfigError):
         World(seg, start=(5.0, START_CLEARANCE_M - 1e-9, 0.0))
+
+
+_MANY_SEGMENTS = np.random.default_rng(3).uniform(0.0, 10.0, (1500, 4))
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    k=st.integers(0, _MANY_SEGMENTS.shape[0] - 1),
+    t=st.floats(0.0, 1.0),
+    offset=st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3)),
+    clearance=st.floats(0.01, 0.3),
+)
+def test_pose_problem_in_a_large_world_is_the_pass_over_every_segment(
+    k, t, offset, clearance
+) -> None:
+    """In a world of many segments the start check asks the grid first; what it says
+    is what a pass over every segment says (a pose near a segment, clearances either side
+    of its distance), and it names the nearest wall."""
+    w = World(_MANY_SEGMENTS)
+    x0, y0, x1, y1 = _MANY_SEGMENTS[k]
+    px, py = x0 + t * (x1 - x0) + offset[0], y0 + t * (y1 - y0) + offset[1]
+    d = point_segment_distance(px, py, _MANY_SEGMENTS)
+    problem = w.pose_problem((px, py, 0.0), clearance_m=clearance)
+    if d.min() < clearance:
+        assert problem is not None and f"walls[{int(np.argmin(d))}])" in problem
+        assert f"{d.min():.3f} m from a wall" in problem
+    else:
+        assert problem is None
 
 
 def test_yaml_syntax_error_names_line(tmp_path: Path) -> None:
