@@ -87,6 +87,7 @@ from ..sim.trace import (
     Trace,
     trace_from_columns,
 )
+from ..sim.world import World
 from .spec import COMPILED_CONTROLLERS, Episode
 
 __all__ = [
@@ -563,7 +564,7 @@ def run_fast(
     seg, circ = world_arrays(world)
     pose = validate_start(world, start, robot_params.body_radius_m, seg, circ)
     return _run_checked(
-        seg, circ, pose, robot_params, lidar_params, _dvw_controller(dvw_params, lidar_params), dt, period, n,
+        seg, circ, _grid(world, seg, circ), pose, robot_params, lidar_params, _dvw_controller(dvw_params, lidar_params), dt, period, n,
         d_wall, bool(stop_at_lap), bool(stop_on_collision), rng,
     )  # fmt: skip
 
@@ -586,15 +587,22 @@ def run_compiled(episode: Episode, controller: Any) -> Trace:
     else:
         ctrl = _baseline_controller(str(episode.controller), controller, prof.lidar)
     return _run_checked(
-        seg, circ, episode.start, prof.robot, prof.lidar, ctrl, prof.dt_s, prof.scan_period_s,
+        seg, circ, _grid(episode.world, seg, circ), episode.start, prof.robot, prof.lidar, ctrl, prof.dt_s, prof.scan_period_s,
         num_steps(episode.duration_s, prof.dt_s), episode.d_wall_m, episode.stop_at_lap,
         episode.stop_on_collision, episode.rng(),
     )  # fmt: skip
 
 
+def _grid(world: Any, seg: Any, circ: Any) -> Any:
+    """The grid of ``world``'s arrays ``seg`` and ``circ``: a ``World``'s own (built once
+    per world and kept), else one built for this episode."""
+    return world.grid if isinstance(world, World) else build_grid(seg, circ)
+
+
 def _run_checked(
     seg: Any,
     circ: Any,
+    grid: Any,
     pose: Pose,
     robot_params: RobotParams,
     lidar_params: LidarParams,
@@ -607,7 +615,8 @@ def _run_checked(
     stop_on_collision: bool,
     rng: np.random.Generator,
 ) -> Trace:
-    """The compiled episode on checked values (the world as its arrays, a free start)."""
+    """The compiled episode on checked values (the world as its arrays and their grid,
+    a free start)."""
     run_side = ctrl.side
     # numba types read-only arrays separately: a World's arrays are read-only, the same
     # World unpickled in a worker is not, and either would compile a second signature.
@@ -622,7 +631,7 @@ def _run_checked(
     n_rows, end, lap_time, n_coll, fx, fy, fyaw = compiled_episode(ctrl.kind)(
         seg,
         circ,
-        build_grid(seg, circ),
+        grid,
         pose.x,
         pose.y,
         pose.yaw,
