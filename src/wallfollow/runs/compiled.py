@@ -60,7 +60,7 @@ import os
 import types
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -930,12 +930,19 @@ def _tasks(episodes: list[FastEpisode], workers: int) -> list[tuple[FastEpisode,
     return tasks
 
 
+def _load(ep: FastEpisode) -> None:
+    """Run one control step of ``ep``: the compiled code its episodes run is then in this
+    process (numba compiles a function, or loads it from its cache, on its first call)."""
+    replace(ep, duration_s=ep.dt_s).run()
+
+
 def run_fast_many(episodes: Sequence[FastEpisode], jobs: int | None = None) -> list[Trace]:
     """Run ``episodes`` with ``run_fast``, ``jobs`` processes at a time, in order.
 
-    ``jobs=1`` runs them in this process; ``None`` uses ``os.cpu_count()``. The episode
-    function is compiled (or loaded from the cache) here first, so that forked workers
-    inherit it. Each task is a run of consecutive episodes (``TASK_STEPS``), and the
+    ``jobs=1`` runs them in this process; ``None`` uses ``os.cpu_count()``. One control
+    step of the first episode runs here first, so that numba compiles the episode (or
+    loads it from its cache) once, in this process, and forked workers inherit it
+    instead of each loading it again. Each task is a run of consecutive episodes (``TASK_STEPS``), and the
     traces' columns come back through shared memory: the returned traces' columns are
     read-only views of it. Each episode seeds its own generator from
     ``FastEpisode.seed``, so the result does not depend on ``jobs``.
@@ -950,13 +957,13 @@ def run_fast_many(episodes: Sequence[FastEpisode], jobs: int | None = None) -> l
             raise TypeError(f"episodes[{i}] must be a FastEpisode, got {type(ep).__name__}")
     if not episodes:
         return []
-    compiled_episode()
     if jobs == 1 or len(episodes) == 1:
         return [ep.run() for ep in episodes]
+    _load(episodes[0])
     tasks = _tasks(episodes, min(jobs, len(episodes)))
     workers = min(jobs, len(tasks))
     if not _CAN_FORK:
-        with ProcessPoolExecutor(max_workers=workers, initializer=compiled_episode) as pool:
+        with ProcessPoolExecutor(max_workers=workers, initializer=_load, initargs=(episodes[0],)) as pool:
             return [_trace_of(*p) for done in pool.map(_run_task_piped, tasks) for p in done]
     call = id(tasks)  # unique while this call runs: it holds ``tasks``
     buffers = [mmap.mmap(-1, max(1, sum(_capacity(ep) for ep in task))) for task in tasks]
