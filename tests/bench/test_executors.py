@@ -13,11 +13,14 @@ import pytest
 
 from wallfollow.bench.engine import EpisodeOutcome, EpisodeRecord, run_spec_with
 from wallfollow.bench.executors import (
+    DASK_TASKS_PER_THREAD,
     DaskEpisodeExecutor,
     ProcessPoolEpisodeExecutor,
     SerialExecutor,
+    dask_batches,
     make_executor,
     map_episodes,
+    run_batch,
 )
 from wallfollow.bench.grid import EpisodeSpec, build_grid
 from wallfollow.errors import ConfigError
@@ -71,6 +74,19 @@ def test_a_runner_that_raises_fails_only_its_spec(executor) -> None:
     failed = sorted((r for r in records if not r.ok), key=lambda r: r.spec.index)
     assert [r.spec.index for r in failed] == [1, 3, 4, 5]  # seed 1 of both worlds + the bad world
     assert failed[0].error == "RuntimeError: runner broke on good"
+
+
+def test_a_dask_task_is_a_run_of_specs_and_a_raising_runner_fails_only_its_spec() -> None:
+    specs = build_grid(["good"], ["dvw"], ["paper-sim"], list(range(50)), duration_s=1.0)
+    batches = dask_batches(specs, 2)
+    assert [s for b in batches for s in b] == list(specs)  # all of them, in order
+    assert len(batches) == 2 * DASK_TASKS_PER_THREAD and {len(b) for b in batches} <= {7, 1}
+    assert dask_batches(specs[:3], 2) == [(s,) for s in specs[:3]]  # fewer specs than tasks
+    assert dask_batches(specs[:3], 0) == [(s,) for s in specs[:3]]  # no workers yet
+    records = run_batch(raising_runner, _grid())
+    assert [r.spec.index for r in records] == list(range(6))
+    assert [r.spec.index for r in records if not r.ok] == [1, 3, 4, 5]
+    assert records[1].error == "RuntimeError: runner broke on good"
 
 
 def test_a_dying_worker_is_reported_not_hung() -> None:

@@ -31,6 +31,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import ctypes
 import logging
+import math
 import multiprocessing
 import os
 import re
@@ -46,6 +47,7 @@ from .engine import EpisodeRecord, run_spec, warm_up
 from .grid import EpisodeSpec
 
 __all__ = [
+    "DASK_TASKS_PER_THREAD",
     "DaskEpisodeExecutor",
     "EpisodeExecutor",
     "ProcessPoolEpisodeExecutor",
@@ -53,9 +55,11 @@ __all__ = [
     "Runner",
     "SerialExecutor",
     "default_jobs",
+    "dask_batches",
     "die_with_parent",
     "make_executor",
     "map_episodes",
+    "run_batch",
 ]
 
 Runner = Callable[[EpisodeSpec], EpisodeRecord]
@@ -195,6 +199,31 @@ def _import_distributed() -> Any:
     return distributed
 
 
+#: Each Dask worker thread gets about this many tasks of several episodes each: a task
+#: costs the scheduler, the client and the worker about a millisecond, as much as a
+#: short episode, and a few tasks per thread still let the threads finish together.
+DASK_TASKS_PER_THREAD = 4
+
+
+def dask_batches(specs: Sequence[EpisodeSpec], threads: int) -> list[tuple[EpisodeSpec, ...]]:
+    """``specs`` in consecutive runs, ``DASK_TASKS_PER_THREAD`` runs per worker thread
+    (``threads``; fewer when there are fewer specs), one Dask task each."""
+    size = max(1, math.ceil(len(specs) / (DASK_TASKS_PER_THREAD * max(1, threads))))
+    return [tuple(specs[i : i + size]) for i in range(0, len(specs), size)]
+
+
+def run_batch(runner: Runner, specs: Sequence[EpisodeSpec]) -> list[EpisodeRecord]:
+    """One Dask task: ``runner`` over ``specs`` in turn; a runner that raises fails only
+    its own spec, as it would as a task of its own."""
+    records = []
+    for spec in specs:
+        try:
+            records.append(runner(spec))
+        except Exception as exc:  # noqa: BLE001 - only a broken runner gets here
+            records.append(EpisodeRecord.failure(spec, exc))
+    return records
+
+
 class DaskEpisodeExecutor(EpisodeExecutor):
     """Episodes as Dask tasks on a ``distributed.Client``.
 
@@ -202,7 +231,8 @@ class DaskEpisodeExecutor(EpisodeExecutor):
     cluster or ``DaskEpisodeExecutor.local(n_workers)`` for a ``LocalCluster`` on the
     loopback interface; or pass a ``Client`` you manage yourself (it is then left open
     by ``close``). Each worker runs one episode at a time (one thread per worker
-    process), because the episodes are CPU-bound Python and numba code.
+    process), because the episodes are CPU-bound Python and numba code; a task is a
+    run of episodes (``dask_batches``, ``run_batch``), and its records arrive together.
     """
 
     def __init__(
@@ -275,15 +305,17 @@ class DaskEpisodeExecutor(EpisodeExecutor):
         if not specs:
             return
         distributed = _import_distributed()
+        batches = dask_batches(specs, sum(self.client.nthreads().values()))
         # pure=False: two runs of the same grid must not be served from a cache.
-        futures = self.client.map(runner, list(specs), pure=False)
-        by_key = {fut.key: spec for fut, spec in zip(futures, specs, strict=True)}
+        futures = self.client.map(run_batch, [runner] * len(batches), batches, pure=False)
+        by_key = {fut.key: batch for fut, batch in zip(futures, batches, strict=True)}
         try:
             for fut in distributed.as_completed(futures):
                 try:
-                    yield fut.result()
+                    records = fut.result()
                 except Exception as exc:  # noqa: BLE001 - e.g. KilledWorker
-                    yield EpisodeRecord.failure(by_key[fut.key], exc)
+                    records = [EpisodeRecord.failure(spec, exc) for spec in by_key[fut.key]]
+                yield from records
         finally:
             self.client.cancel([f for f in futures if not f.done()])
 
