@@ -19,10 +19,13 @@ Run: ``.venv/bin/python benchmarks/bench_scaling.py [--max-workers N] [--repeats
 N is ``os.cpu_count()`` (at least 2). Each figure is the median over ``--repeats`` runs;
 the ratios are against one worker measured in the same process, interleaved with the
 other counts (1, 2, .., N, 1, 2, .., N, ...) so that a change in the machine's load
-shifts all of them alike. The CPU columns (workers + parent, per wall second) show how
-much of the machine a run got: on a shared machine the 1-minute load average, printed
-before and after, bounds what any parallel figure can show (2 cores and a load of 3
-cannot give 2x).
+shifts all of them alike. "CPUs busy" (workers + parent, per wall second) shows how much
+of the machine a run got: on a shared machine the 1-minute load average, printed before
+and after, bounds what any parallel figure can show (2 cores and a load of 3 cannot
+give 2x). The CPU milliseconds per episode, in this process (the parent) and in the
+workers (pool workers once reaped; Dask workers asked for their own), are what a load
+disturbs least: workers that spend more per episode than one process does are the
+parallel overhead, whatever the wall clock says.
 """
 
 from __future__ import annotations
@@ -55,48 +58,79 @@ TARGET_2_WORKERS = 1.7
 BENCH_WORLDS = ("scene1", "u_turn", "corridor")
 
 
-def _cpu_s() -> float:
-    """CPU seconds of this process and of its reaped children."""
-    own = resource.getrusage(resource.RUSAGE_SELF)
-    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+def _cpu_s(who: int) -> float:
+    """CPU seconds (user + system) of this process (``RUSAGE_SELF``) or of its reaped
+    children (``RUSAGE_CHILDREN``: the pool workers, once the pool has ended)."""
+    r = resource.getrusage(who)
+    return r.ru_utime + r.ru_stime
 
 
-def _timed(run: Callable[[], int]) -> tuple[float, int, float]:
-    """(wall seconds, steps, CPUs busy on average) of one ``run()``."""
-    c0, t0 = _cpu_s(), time.perf_counter()
-    steps = run()
+def _worker_cpu_s() -> float:
+    """CPU seconds of the Dask worker process this runs in (``client.run``)."""
+    return _cpu_s(resource.RUSAGE_SELF)
+
+
+#: (wall seconds, steps, episodes, parent CPU seconds, worker CPU seconds) of one run.
+Sample = tuple[float, int, int, float, float]
+
+
+def _timed(run: Callable[[], tuple[int, int]], workers_cpu: Callable[[], float]) -> Sample:
+    """One ``run()`` (returning its steps and episodes), timed; CPU time is counted
+    apart for this process and for the workers (``workers_cpu``: their CPU seconds so
+    far), because a shared machine disturbs it less than the wall clock."""
+    p0, w0, t0 = _cpu_s(resource.RUSAGE_SELF), workers_cpu(), time.perf_counter()
+    steps, episodes = run()
     wall = time.perf_counter() - t0
-    return wall, steps, (_cpu_s() - c0) / wall
+    return wall, steps, episodes, _cpu_s(resource.RUSAGE_SELF) - p0, workers_cpu() - w0
 
 
-def _curve(runs: dict[int, Callable[[], int]], repeats: int) -> dict[int, tuple[float, int, float]]:
-    """Median wall time, steps and median CPUs busy per worker count, the counts
+def _children_cpu_s() -> float:
+    return _cpu_s(resource.RUSAGE_CHILDREN)
+
+
+def _curve(
+    runs: dict[int, Callable[[], tuple[int, int]]],
+    repeats: int,
+    workers_cpu: Callable[[], float] = _children_cpu_s,
+) -> dict[int, Sample]:
+    """Per worker count, the medians of each field over ``repeats`` runs, the counts
     interleaved within each repeat."""
-    samples: dict[int, list[tuple[float, int, float]]] = {k: [] for k in runs}
+    samples: dict[int, list[Sample]] = {k: [] for k in runs}
     for _ in range(repeats):
         for k, run in runs.items():
-            samples[k].append(_timed(run))
+            samples[k].append(_timed(run, workers_cpu))
     return {
-        k: (statistics.median(s[0] for s in v), v[0][1], statistics.median(s[2] for s in v))
+        k: (
+            statistics.median(s[0] for s in v), v[0][1], v[0][2],
+            statistics.median(s[3] for s in v), statistics.median(s[4] for s in v),
+        )
         for k, v in samples.items()
-    }
+    }  # fmt: skip
 
 
-def _print_curve(title: str, curve: dict[int, tuple[float, int, float]], base: float) -> float | None:
+def _print_curve(title: str, curve: dict[int, Sample], base: float) -> float | None:
+    """The curve's table; CPU ms per episode in this process and in the workers (for
+    1 worker: the serial run, all in this process)."""
     print(title)
-    print(f"  {'workers':>7} {'wall s':>8} {'steps/s':>11} {'x 1 worker':>10} {'CPUs busy':>9}")
-    for k, (wall, steps, busy) in curve.items():
-        print(f"  {k:>7} {wall:8.3f} {steps / wall:11,.0f} {base / wall:10.2f} {busy:9.2f}")
+    print(
+        f"  {'workers':>7} {'wall s':>8} {'steps/s':>11} {'x 1 worker':>10} {'CPUs busy':>9} "
+        f"{'parent ms/ep':>12} {'workers ms/ep':>13}"
+    )
+    for k, (wall, steps, episodes, parent, workers) in curve.items():
+        print(
+            f"  {k:>7} {wall:8.3f} {steps / wall:11,.0f} {base / wall:10.2f} "
+            f"{(parent + workers) / wall:9.2f} {1e3 * parent / episodes:12.3f} "
+            f"{1e3 * workers / episodes:13.3f}"
+        )
     return base / curve[2][0] if 2 in curve else None
 
 
-def _bench_run(executor: EpisodeExecutor, specs: tuple) -> int:  # type: ignore[type-arg]
+def _bench_run(executor: EpisodeExecutor, specs: tuple) -> tuple[int, int]:  # type: ignore[type-arg]
     records = list(map_episodes(specs, executor))
     failed = [r for r in records if not r.ok]
     if failed:
         sys.exit(f"bench_scaling: {len(failed)} episodes failed, e.g. {failed[0].spec.label}: {failed[0].error}")
-    return sum(r.steps for r in records)
+    return sum(r.steps for r in records), len(records)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -127,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
     compiled_episode()
     run_fast_many(specs[:2], jobs=1)
     fast = _curve(
-        {k: (lambda k=k: sum(len(t) for t in run_fast_many(specs, jobs=k))) for k in counts},
+        {k: (lambda k=k: (sum(len(t) for t in run_fast_many(specs, jobs=k)), len(specs))) for k in counts},
         args.repeats,
     )
     ratios = {"run_fast_many": _print_curve(
@@ -153,15 +187,19 @@ def main(argv: list[str] | None = None) -> int:
         except ImportError:
             print("bench, Dask LocalCluster: skipped (pip install 'wallfollow[dask]')")
         else:
-            dask: dict[int, tuple[float, int, float]] = {}
+            dask: dict[int, Sample] = {}
             for k in counts:
                 with DaskEpisodeExecutor.local(k) as ex:
                     _bench_run(ex, grid[:k])  # the workers import and load numba first
-                    dask.update(_curve({k: lambda ex=ex: _bench_run(ex, grid)}, args.repeats))
-            # The workers' CPU is not this process's: the column shows the parent only.
+
+                    def workers_cpu(ex: DaskEpisodeExecutor = ex) -> float:
+                        return sum(ex.client.run(_worker_cpu_s).values())
+
+                    dask.update(_curve({k: lambda ex=ex: _bench_run(ex, grid)}, args.repeats, workers_cpu))
+            # This process runs the client and the scheduler, the workers run the episodes.
             ratios["bench dask"] = _print_curve(
-                "bench, Dask LocalCluster (k worker processes, 1 thread each); x = vs serial, "
-                "CPUs = this process only", dask, serial_s,
+                "bench, Dask LocalCluster (k worker processes, 1 thread each; the scheduler in "
+                "this process); x = vs serial", dask, serial_s,
             )  # fmt: skip
     print(f"1-min load average after: {os.getloadavg()[0]:.1f}")
     ok = all(r is not None and r >= TARGET_2_WORKERS for r in ratios.values())
