@@ -13,8 +13,8 @@ Run: ``.venv/bin/python benchmarks/bench_scaling.py [--max-workers N] [--repeats
   ``ProcessPoolEpisodeExecutor(k)``; ``engine.warm_up`` runs once before any timing, as
   numba's one-time loading is not what scales.
 * **bench dask**: the same grid on ``DaskEpisodeExecutor.local(k)`` (a LocalCluster of
-  k single-threaded worker processes), started once per k and not timed; the ratio is
-  against the serial run. Skipped without ``dask[distributed]`` or with ``--no-dask``.
+  k single-threaded worker processes), started once per k and not timed, ``warm_up``
+  run on every worker; the ratio is against the serial run. Skipped without ``dask[distributed]`` or with ``--no-dask``.
 
 N is ``os.cpu_count()`` (at least 2). Each figure is the median over ``--repeats`` runs;
 the ratios are against one worker measured in the same process, interleaved with the
@@ -190,7 +190,8 @@ def main(argv: list[str] | None = None) -> int:
             dask: dict[int, Sample] = {}
             for k in counts:
                 with DaskEpisodeExecutor.local(k) as ex:
-                    _bench_run(ex, grid[:k])  # the workers import and load numba first
+                    # Every worker loads every controller's compiled episode before timing.
+                    ex.client.run(warm_up, grid)
 
                     def workers_cpu(ex: DaskEpisodeExecutor = ex) -> float:
                         return sum(ex.client.run(_worker_cpu_s).values())
