@@ -14,7 +14,8 @@ Run: ``.venv/bin/python benchmarks/bench_scaling.py [--max-workers N] [--repeats
   numba's one-time loading is not what scales.
 * **bench dask**: the same grid on ``DaskEpisodeExecutor.local(k)`` (a LocalCluster of
   k single-threaded worker processes), started once per k and not timed, ``warm_up``
-  run on every worker; the ratio is against the serial run. Skipped without ``dask[distributed]`` or with ``--no-dask``.
+  run on every worker; the ratio is against the serial run. Skipped without
+  ``dask[distributed]`` or with ``--no-dask``.
 
 N is ``os.cpu_count()`` (at least 2). Each figure is the median over ``--repeats`` runs;
 the ratios are against one worker measured in the same process, interleaved with the
