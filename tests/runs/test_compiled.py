@@ -185,30 +185,22 @@ def test_the_cache_key_carries_a_fingerprint_of_the_sources_and_the_controller()
     assert sorted(map(repr, (c.cell_contents for c in episode.py_func.__closure__))) == sorted([repr(fp), "'dvw'"])
     rebuilt = compiled._build(fp + 1, "fsm").py_func.__closure__
     assert {c.cell_contents for c in rebuilt} == {fp + 1, "fsm"}
-    world = compiled.compiled_world().py_func.__closure__
-    assert [c.cell_contents for c in world] == [compiled._FINGERPRINTS[None]]
-    # Each controller's own sources are in its key, and only there; the world's are in
-    # the world's key only.
+    # Each controller's own sources are in its key, and only there.
     from wallfollow.control.baselines import common, fsm, fuzzy
-    from wallfollow.sim import stepper
 
     assert inspect.getfile(fuzzy) in compiled.source_files("fuzzy")
     assert inspect.getfile(common) in compiled.source_files("fsm")
     assert inspect.getfile(fuzzy) not in compiled.source_files("fsm")
     assert inspect.getfile(fsm) not in compiled.source_files("dvw")
-    assert inspect.getfile(stepper) not in compiled.source_files("dvw")
-    assert inspect.getfile(fuzzy) not in compiled.SOURCE_FILES
 
 
 def test_the_fingerprint_covers_every_source_file_of_the_episode(tmp_path, monkeypatch):
     from wallfollow.control import dvw_core
-    from wallfollow.sim import geometry, lap, lidar, robot, spatial_index, stepper, trace
+    from wallfollow.sim import geometry, lap, lidar, robot, stepper, trace
 
-    world_files = set(compiled.SOURCE_FILES)
-    for mod in (geometry, robot, lap, stepper, trace, lidar, spatial_index, compiled):
-        assert inspect.getfile(mod) in world_files, mod.__name__
-    for mod in (dvw_core, compiled):
-        assert inspect.getfile(mod) in compiled.source_files("dvw"), mod.__name__
+    files = set(compiled.source_files("dvw"))
+    for mod in (geometry, robot, lap, stepper, trace, lidar, dvw_core, compiled):
+        assert inspect.getfile(mod) in files, mod.__name__
     # Editing any of the files changes the fingerprint.
     paths = [tmp_path / "a.py", tmp_path / "b.py"]
     for p in paths:
@@ -217,21 +209,6 @@ def test_the_fingerprint_covers_every_source_file_of_the_episode(tmp_path, monke
     before = compiled._fingerprint()
     paths[1].write_text("x = 2\n")
     assert compiled._fingerprint() != before
-
-
-def test_an_episode_calls_only_a_world_step_compiled_for_its_argument_types(monkeypatch):
-    world = load_world("scene1")
-    args = (world, RobotParams(), PAPER_LIDAR, DVWParams(side=world.side or "right"))
-    compiled.run_fast(*args, duration_s=0.2, seed=0)  # compiled, with the right key
-    world_start = compiled.compiled_world()
-
-    def other_key(*a):
-        address, key = world_start(*a)
-        return address, key + 1
-
-    monkeypatch.setattr(compiled, "compiled_world", lambda: other_key)
-    with pytest.raises(TypeError, match="other argument types"):
-        compiled.run_fast(*args, duration_s=0.2, seed=0)
 
 
 def test_an_open_world_without_walls_nearby_runs():

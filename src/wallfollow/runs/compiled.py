@@ -28,21 +28,12 @@ each new scan, with the tables, parameter vector and reset state the controller 
 builds. ``_build`` binds one controller's slot into a copy of the episode function, so
 each controller kind is one compiled episode.
 
-The world (the actuation, ``move_step``, the records, the ends of an episode, the lidar)
-is compiled once for every kind: ``world_start`` sets an episode's world state up, takes
-the first scan and returns the address of ``world_step`` (one control step after the
-controller), and each kind's episode calls that step through the address (``_call_step``)
-instead of calling it by name, which would link the whole world into every kind's
-compilation again. The world's state between steps lives in one float vector (``ws``);
-the episode checks that the step was compiled for the argument types it passes.
-
-Caching: each episode function and ``world_start`` are compiled once per machine and
-cached on disk (``numba`` ``cache=True``). numba only notices edits to the file that
-defines a cached function, so each closes over its controller kind and a fingerprint of
-every source file it is built from (``source_files(kind)``, ``SOURCE_FILES`` for the
-world; numba hashes closure values into the cache key): editing the stepper, the robot
-or the lidar recompiles the world, editing the DVW core or a baseline recompiles that
-controller's episode, instead of loading a stale binary.
+Caching: each episode function is compiled once per machine and cached on disk
+(``numba`` ``cache=True``). numba only notices edits to the file that defines a cached
+function, so the function closes over its controller kind and a fingerprint of every
+source file it is built from (``source_files(kind)``; numba hashes closure values into
+the cache key): editing the stepper, the robot, the lidar, the DVW core or a baseline
+recompiles the episodes built from it instead of loading a stale binary.
 
 Randomness: a ``np.random.Generator`` passed into numba draws the same numbers as in
 Python (numba implements numpy's algorithms on the same bit generator state; the
@@ -66,8 +57,7 @@ from typing import Any
 
 import numba
 import numpy as np
-from numba.core import cgutils
-from numba.extending import intrinsic, register_jitable
+from numba.extending import register_jitable
 
 from .._checks import positive_number
 from ..control import dvw_core
@@ -130,9 +120,9 @@ for _fn in JITABLE:
 
 _dvw_step = dvw_core.compile_core(numba.njit).dvw_step
 
-#: Every source file the world step (``world_start`` and ``world_step``) is built from:
-#: the files of ``JITABLE``, the lidar kernel, the spatial index, the trace's column
-#: order (compiled in as constants) and this file.
+#: Every source file the episode function is built from whatever its controller: the
+#: files of ``JITABLE``, the lidar kernel, the spatial index, the trace's column order
+#: (compiled in as constants) and this file. ``source_files(kind)`` adds the controller's.
 SOURCE_FILES: tuple[str, ...] = tuple(
     sorted(
         {inspect.getfile(getattr(fn, "py_func", fn)) for fn in JITABLE}
@@ -158,15 +148,13 @@ CMD_SIZE = 9
 
 
 def source_files(kind: str) -> tuple[str, ...]:
-    """The source files of controller ``kind``'s episode function: this file (the loop,
-    the slot, the world's argument layout) and the controller's own (the DVW core; a
-    baseline's module, the baselines' common kernels and the DVW core's turn-rate
-    limit). The world step it calls is compiled apart, from ``SOURCE_FILES``."""
+    """``SOURCE_FILES`` and the controller ``kind``'s own (the DVW core; a baseline's
+    module, the baselines' common kernels and the DVW core's turn-rate limit)."""
     if kind == "dvw":
         own = {inspect.getfile(dvw_core)}
     else:
         own = {inspect.getfile(m) for m in (_BASELINES[kind][0], baseline_common, dvw_core)}
-    return tuple(sorted({__file__} | own))
+    return tuple(sorted(set(SOURCE_FILES) | own))
 
 
 def _dvw_slot(
@@ -271,250 +259,147 @@ L_RMIN, L_RMAX, L_NOISE, L_DROPOUT, L_NO_RETURN, L_TOO_CLOSE = 5, 6, 7, 8, 9, 10
 R_AXLE, R_RADIUS, R_WHEEL_MAX, R_MAX_CHANGE, R_SLIP = 0, 1, 2, 3, 4
 
 
-# Packed world state (``ws``): what the world step carries from one control step to the
-# next, and the episode's outcome. Counts and flags are stored as floats (exact).
-W_X, W_Y, W_YAW, W_S, W_TRUE, W_CLEAR, W_CONTACT, W_LAP = 0, 1, 2, 3, 4, 5, 6, 7
-W_LAST_J, W_HEAD, W_N_COLL, W_N_ROWS, W_END, W_STAMP, W_FRESH = 8, 9, 10, 11, 12, 13, 14
-WS_SIZE = 15
-#: ``world_step``'s return value while the episode goes on (else the end reason).
-GOING_ON = -1
-
-
-def _fingerprint(kind: str | None = None) -> int:
-    """63-bit hash of the contents of ``SOURCE_FILES`` (``kind=None``: the world step)
-    or of ``source_files(kind)``."""
+def _fingerprint(kind: str = "dvw") -> int:
+    """63-bit hash of the contents of ``source_files(kind)``."""
     h = hashlib.sha256()
-    for path in SOURCE_FILES if kind is None else source_files(kind):
+    for path in source_files(kind):
         h.update(Path(path).read_bytes())
     return int.from_bytes(h.digest()[:8], "little") >> 1
 
 
-def _type_key(fn_types: Any) -> int:
-    """63-bit hash of the numba types of a world step's arguments."""
-    text = str(tuple(fn_types)).encode()
-    return int.from_bytes(hashlib.sha256(text).digest()[:8], "little") >> 1
+def _build(fingerprint: int, kind: str = "dvw") -> Any:
+    """The episode function of controller ``kind``, compiled (or loaded from numba's
+    cache, keyed by ``(fingerprint, kind)``)."""
 
-
-@intrinsic
-def _world_key(typingctx: Any, k: Any, cmd: Any, world: Any) -> Any:
-    """The ``_type_key`` of ``(k, cmd, world)``'s types, a constant of the compiled code."""
-    key = _type_key((k, cmd, world))
-
-    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
-        return context.get_constant(numba.types.int64, key)
-
-    return numba.types.int64(k, cmd, world), codegen
-
-
-@intrinsic
-def _step_address(typingctx: Any, k: Any, cmd: Any, world: Any) -> Any:
-    """The address of ``world_step`` compiled for ``(k, cmd, world)``'s types, linked into
-    the function that asks (``world_start``), for ``_call_step`` to call."""
-    step_sig = numba.types.int64(k, cmd, world)
-    cres = world_step.get_compile_result(step_sig)
-
-    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
-        fn = context.declare_function(builder.module, cres.fndesc)
-        context.active_code_library.add_linking_library(cres.library)
-        return builder.ptrtoint(fn, context.get_value_type(numba.types.int64))
-
-    return numba.types.int64(k, cmd, world), codegen
-
-
-@intrinsic
-def _call_step(typingctx: Any, address: Any, k: Any, cmd: Any, world: Any) -> Any:
-    """``world_step(k, cmd, world)`` through its address (``_step_address``): a call the
-    caller's compilation does not link in, so each controller kind's episode compiles
-    its own part only. An exception in the step propagates as from a direct call."""
-    argtys = (k, cmd, world)
-
-    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
-        fnty = context.call_conv.get_function_type(numba.types.int64, argtys)
-        fn = builder.inttoptr(args[0], fnty.as_pointer())
-        status, res = context.call_conv.call_function(builder, fn, numba.types.int64, argtys, args[1:])
-        with cgutils.if_unlikely(builder, status.is_error):
-            context.call_conv.return_status_propagate(builder, status)
-        return res
-
-    return numba.types.int64(address, k, cmd, world), codegen
-
-
-@numba.njit
-def world_step(k: int, cmd: Any, world: Any) -> int:
-    """One control step of the world after the controller filled ``cmd``: actuate, record
-    row ``k``, ``move_step``, collisions, the episode's ends, the next scan; the loop body
-    of ``Simulation.run`` after the controller. Returns ``GOING_ON`` or the end reason."""
-    (
-        seg, circ, grid, gx, gy, gyaw, rob, dt, period, n, sgn, d_wall, stop_at_lap,
-        stop_on_collision, stuck_min_path_m, lid, beam_cos, beam_sin, rng, rows, coll, fifo,
-        wheels, history, true_m, ranges, ws,
-    ) = world  # fmt: skip
-    x = ws[W_X]
-    y = ws[W_Y]
-    yaw = ws[W_YAW]
-    s = ws[W_S]
-    true_d = ws[W_TRUE]
-    clear = ws[W_CLEAR]
-    in_contact = ws[W_CONTACT] != 0.0
-    lap_time = ws[W_LAP]
-    last_j = int(ws[W_LAST_J])
-    n_coll = int(ws[W_N_COLL])
-    stamp = ws[W_STAMP]
-    t = k * dt
-    v_cmd = cmd[K_V]
-    w_cmd = cmd[K_W]
-    v, w, head = actuate(
-        v_cmd, w_cmd, fifo, int(ws[W_HEAD]), wheels, rob[R_AXLE], rob[R_WHEEL_MAX], rob[R_MAX_CHANGE],
-        rob[R_SLIP], rng,
-    )  # fmt: skip
-    row = rows[k]
-    row[C_T] = t
-    row[C_X] = x
-    row[C_Y] = y
-    row[C_YAW] = yaw
-    row[C_VCMD] = v_cmd
-    row[C_WCMD] = w_cmd
-    row[C_V] = v
-    row[C_W] = w
-    row[C_S] = s
-    row[C_DFRONT] = cmd[K_D_FRONT]
-    row[C_WD] = cmd[K_D]
-    row[C_WTH] = cmd[K_THETA]
-    row[C_WA] = cmd[K_A]
-    row[C_WB] = cmd[K_B]
-    row[C_WN] = cmd[K_N]
-    row[C_VERR] = cmd[K_D] - d_wall
-    row[C_TRUE] = true_d
-    row[C_TERR] = true_d - d_wall
-    row[C_CLEAR] = clear
-    row[C_MODE] = cmd[K_MODE]
-    row[C_STAMP] = stamp
-
-    (
-        x, y, yaw, s, true_d, clear, blocked, new_hit, in_contact, contact_t,
-        lap_time, lap_now, j, sx, sy, syaw, scan_stamp,
-    ) = move_step(
-        k, x, y, yaw, s, clear, v, w, wheels, in_contact, lap_time, last_j, dt, period,
-        seg, circ, grid, rob[R_RADIUS], sgn, gx, gy, gyaw,
-    )  # fmt: skip
-    if new_hit:
-        coll[n_coll, 0] = contact_t
-        coll[n_coll, 1] = x
-        coll[n_coll, 2] = y
-        n_coll += 1
-    ws[W_X] = x
-    ws[W_Y] = y
-    ws[W_YAW] = yaw
-    ws[W_S] = s
-    ws[W_TRUE] = true_d
-    ws[W_CLEAR] = clear
-    ws[W_CONTACT] = 1.0 if in_contact else 0.0
-    ws[W_LAP] = lap_time
-    ws[W_HEAD] = head
-    ws[W_N_COLL] = n_coll
-    ws[W_N_ROWS] = k + 1
-    ws[W_FRESH] = 0.0
-    end = GOING_ON
-    if blocked and stop_on_collision:
-        end = END_COLLISION
-    elif lap_now and stop_at_lap:
-        end = END_LAP
-    elif progress_stuck(history, k + 1, s, stuck_min_path_m):
-        end = END_STUCK
-    else:
-        if j > last_j and k + 1 < n:
-            scan_ranges(
-                seg, circ, sx, sy, syaw, lid[L_MOUNT_X], lid[L_MOUNT_Y], lid[L_MOUNT_YAW],
-                lid[L_ANGLE_MIN], lid[L_INC], beam_cos, beam_sin, lid[L_RMIN], lid[L_RMAX],
-                lid[L_NOISE], lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m,
-                ranges, grid,
-            )  # fmt: skip
-            ws[W_STAMP] = scan_stamp
-            ws[W_FRESH] = 1.0
-        ws[W_LAST_J] = j
-        return GOING_ON
-    ws[W_END] = end
-    return end
-
-
-def _build_world(fingerprint: int) -> Any:
-    """``world_start``, compiled (or loaded from numba's cache, keyed by ``fingerprint``):
-    it sets up an episode's world state, takes the first scan and returns the address
-    of ``world_step`` (linked into it) for the world's argument types, and their key."""
-
-    def world_start(
-        seg: Any, circ: Any, grid: Any, gx: float, gy: float, gyaw: float, rob: Any, dt: float,
-        period: float, n: int, sgn: float, d_wall: float, stop_at_lap: bool,
-        stop_on_collision: bool, stuck_min_path_m: float, lid: Any, beam_cos: Any, beam_sin: Any,
-        rng: Any, rows: Any, coll: Any, fifo: Any, wheels: Any, history: Any, true_m: Any,
-        ranges: Any, ws: Any, cmd: Any,
-    ) -> tuple[int, int]:  # fmt: skip
+    def episode(
+        seg: Any,
+        circ: Any,
+        grid: Any,
+        gx: float,
+        gy: float,
+        gyaw: float,
+        rob: Any,
+        n_delay: int,
+        dt: float,
+        period: float,
+        n: int,
+        sgn: float,
+        d_wall: float,
+        stop_at_lap: bool,
+        stop_on_collision: bool,
+        stuck_steps: int,
+        stuck_min_path_m: float,
+        lid: Any,
+        beam_cos: Any,
+        beam_sin: Any,
+        tables: Any,
+        pvec: Any,
+        state: Any,
+        out: Any,
+        rng: Any,
+        rows: Any,
+        coll: Any,
+    ) -> tuple[int, int, float, int, float, float, float]:
         # The closure value is part of numba's cache key (see the module docstring).
-        tag = fingerprint  # noqa: F841
-        world = (
-            seg, circ, grid, gx, gy, gyaw, rob, dt, period, n, sgn, d_wall, stop_at_lap,
-            stop_on_collision, stuck_min_path_m, lid, beam_cos, beam_sin, rng, rows, coll, fifo,
-            wheels, history, true_m, ranges, ws,
-        )  # fmt: skip
-        true_d, clear = measure(gx, gy, gyaw, sgn, seg, circ, grid, rob[R_RADIUS])
-        ws[W_X] = gx
-        ws[W_Y] = gy
-        ws[W_YAW] = gyaw
-        ws[W_S] = 0.0
-        ws[W_TRUE] = true_d
-        ws[W_CLEAR] = clear
-        ws[W_CONTACT] = 0.0
-        ws[W_LAP] = math.nan
-        ws[W_LAST_J] = 0.0
-        ws[W_HEAD] = 0.0
-        ws[W_N_COLL] = 0.0
-        ws[W_N_ROWS] = 0.0
-        ws[W_END] = END_DURATION
-        ws[W_STAMP] = 0.0
-        ws[W_FRESH] = 1.0  # the scan is new to the controller
+        tag = (fingerprint, kind)  # noqa: F841
+        axle = rob[R_AXLE]
+        radius = rob[R_RADIUS]
+        wheel_max = rob[R_WHEEL_MAX]
+        max_change = rob[R_MAX_CHANGE]
+        slip = rob[R_SLIP]
+        rmin = lid[L_RMIN]
+        rmax = lid[L_RMAX]
+        nb = beam_cos.shape[0]
+        true_m = np.empty(nb)
+        ranges = np.empty(nb)
+        cmd = np.zeros(CMD_SIZE)
+        fresh = True  # the scan is new to the controller
+        fifo = np.zeros((n_delay, 2))
+        history = np.zeros(stuck_steps + 1)  # sim.progress.new_progress
+        head = 0
+        wheels = np.zeros(2)
+        x = gx
+        y = gy
+        yaw = gyaw
+        s = 0.0
+        true_d, clear = measure(x, y, yaw, sgn, seg, circ, grid, radius)
+        end = END_DURATION
+        lap_time = math.nan
+        n_coll = 0
+        in_contact = False
+
         # The lidar casts against what the grid lists within its range (the same ranges);
         # a world of one cell is cast whole.
         scan_ranges(
-            seg, circ, gx, gy, gyaw, lid[L_MOUNT_X], lid[L_MOUNT_Y], lid[L_MOUNT_YAW],
-            lid[L_ANGLE_MIN], lid[L_INC], beam_cos, beam_sin, lid[L_RMIN], lid[L_RMAX],
-            lid[L_NOISE], lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges,
-            grid,
+            seg, circ, x, y, yaw, lid[L_MOUNT_X], lid[L_MOUNT_Y], lid[L_MOUNT_YAW],
+            lid[L_ANGLE_MIN], lid[L_INC], beam_cos, beam_sin, rmin, rmax, lid[L_NOISE],
+            lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges, grid,
         )  # fmt: skip
-        return _step_address(0, cmd, world), _world_key(0, cmd, world)
-
-    return numba.njit(cache=True)(world_start)
-
-
-def _build(fingerprint: int, kind: str = "dvw") -> Any:
-    """The episode function of controller ``kind``, compiled (or loaded from numba's
-    cache, keyed by ``(fingerprint, kind)``): the loop of ``Simulation.run``, the
-    controller's step and a call of the world step through ``world_start``'s address."""
-
-    def episode(
-        step_address: int, step_key: int,
-        seg: Any, circ: Any, grid: Any, gx: float, gy: float, gyaw: float, rob: Any, dt: float,
-        period: float, n: int, sgn: float, d_wall: float, stop_at_lap: bool,
-        stop_on_collision: bool, stuck_min_path_m: float, lid: Any, beam_cos: Any, beam_sin: Any,
-        rng: Any, rows: Any, coll: Any, fifo: Any, wheels: Any, history: Any, true_m: Any,
-        ranges: Any, ws: Any, cmd: Any,
-        tables: Any, pvec: Any, state: Any, out: Any,
-    ) -> None:  # fmt: skip
-        # The closure value is part of numba's cache key (see the module docstring).
-        tag = (fingerprint, kind)  # noqa: F841
-        world = (
-            seg, circ, grid, gx, gy, gyaw, rob, dt, period, n, sgn, d_wall, stop_at_lap,
-            stop_on_collision, stuck_min_path_m, lid, beam_cos, beam_sin, rng, rows, coll, fifo,
-            wheels, history, true_m, ranges, ws,
-        )  # fmt: skip
-        if step_key != _world_key(0, cmd, world):
-            raise TypeError("world_step was compiled for other argument types")
-        rmin = lid[L_RMIN]
-        rmax = lid[L_RMAX]
+        stamp = 0.0
+        last_j = 0
+        n_rows = 0
         for k in range(n):
-            fresh = ws[W_FRESH] != 0.0
-            controller_step(ranges, rmin, rmax, ws[W_STAMP], fresh, tables, pvec, state, out, cmd)
-            if _call_step(step_address, k, cmd, world) != GOING_ON:
+            t = k * dt
+            controller_step(ranges, rmin, rmax, stamp, fresh, tables, pvec, state, out, cmd)
+            fresh = False
+            v_cmd = cmd[K_V]
+            w_cmd = cmd[K_W]
+            v, w, head = actuate(v_cmd, w_cmd, fifo, head, wheels, axle, wheel_max, max_change, slip, rng)
+            row = rows[k]
+            row[C_T] = t
+            row[C_X] = x
+            row[C_Y] = y
+            row[C_YAW] = yaw
+            row[C_VCMD] = v_cmd
+            row[C_WCMD] = w_cmd
+            row[C_V] = v
+            row[C_W] = w
+            row[C_S] = s
+            row[C_DFRONT] = cmd[K_D_FRONT]
+            row[C_WD] = cmd[K_D]
+            row[C_WTH] = cmd[K_THETA]
+            row[C_WA] = cmd[K_A]
+            row[C_WB] = cmd[K_B]
+            row[C_WN] = cmd[K_N]
+            row[C_VERR] = cmd[K_D] - d_wall
+            row[C_TRUE] = true_d
+            row[C_TERR] = true_d - d_wall
+            row[C_CLEAR] = clear
+            row[C_MODE] = cmd[K_MODE]
+            row[C_STAMP] = stamp
+            n_rows = k + 1
+
+            (
+                x, y, yaw, s, true_d, clear, blocked, new_hit, in_contact, contact_t,
+                lap_time, lap_now, j, sx, sy, syaw, scan_stamp,
+            ) = move_step(
+                k, x, y, yaw, s, clear, v, w, wheels, in_contact, lap_time, last_j, dt, period,
+                seg, circ, grid, radius, sgn, gx, gy, gyaw,
+            )  # fmt: skip
+            if new_hit:
+                coll[n_coll, 0] = contact_t
+                coll[n_coll, 1] = x
+                coll[n_coll, 2] = y
+                n_coll += 1
+            if blocked and stop_on_collision:
+                end = END_COLLISION
                 break
+            if lap_now and stop_at_lap:
+                end = END_LAP
+                break
+            if progress_stuck(history, k + 1, s, stuck_min_path_m):
+                end = END_STUCK
+                break
+            if j > last_j and k + 1 < n:
+                scan_ranges(
+                    seg, circ, sx, sy, syaw, lid[L_MOUNT_X], lid[L_MOUNT_Y], lid[L_MOUNT_YAW],
+                    lid[L_ANGLE_MIN], lid[L_INC], beam_cos, beam_sin, rmin, rmax, lid[L_NOISE],
+                    lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges, grid,
+                )  # fmt: skip
+                stamp = scan_stamp
+                fresh = True
+            last_j = j
+        return n_rows, end, lap_time, n_coll, x, y, yaw
 
     namespace = dict(globals())
     namespace["controller_step"] = _slot(kind)
@@ -524,17 +409,8 @@ def _build(fingerprint: int, kind: str = "dvw") -> Any:
     return numba.njit(cache=True)(clone)
 
 
-_EPISODES: dict[str | None, Any] = {}
-_FINGERPRINTS: dict[str | None, int] = {}
-
-
-def compiled_world() -> Any:
-    """The compiled ``world_start`` (the world step's entry), compiled or loaded from the
-    cache on first use."""
-    if None not in _EPISODES:
-        _FINGERPRINTS[None] = _fingerprint()
-        _EPISODES[None] = _build_world(_FINGERPRINTS[None])
-    return _EPISODES[None]
+_EPISODES: dict[str, Any] = {}
+_FINGERPRINTS: dict[str, int] = {}
 
 
 def compiled_episode(kind: str = "dvw") -> Any:
@@ -752,26 +628,35 @@ def _run_checked(
     beam_cos, beam_sin = beam_directions(
         lidar_params.angle_min_rad, lidar_params.angle_increment_rad, lidar_params.num_beams
     )
-    nb = lidar_params.num_beams
-    ws = np.empty(WS_SIZE)
-    world = (
-        seg, circ, grid, pose.x, pose.y, pose.yaw, _robot_vector(robot_params, dt), dt, period,
-        n, side_sign(run_side), d_wall, stop_at_lap, stop_on_collision, STUCK_MIN_PATH_M,
-        _lidar_vector(lidar_params), beam_cos, beam_sin, rng, rows, coll,
-        np.zeros((robot_params.delay_steps(dt), 2)),  # the delay FIFO
-        np.zeros(2),  # the wheel speeds
-        np.zeros(window_steps(STUCK_WINDOW_S, dt) + 1),  # sim.progress.new_progress
-        np.empty(nb), np.empty(nb), ws, np.zeros(CMD_SIZE),
-    )  # fmt: skip
-    step_address, step_key = compiled_world()(*world)
-    compiled_episode(ctrl.kind)(
-        step_address, step_key, *world, ctrl.tables, ctrl.pvec, ctrl.state.copy(), ctrl.out.copy()
+    n_rows, end, lap_time, n_coll, fx, fy, fyaw = compiled_episode(ctrl.kind)(
+        seg,
+        circ,
+        grid,
+        pose.x,
+        pose.y,
+        pose.yaw,
+        _robot_vector(robot_params, dt),
+        robot_params.delay_steps(dt),
+        dt,
+        period,
+        n,
+        side_sign(run_side),
+        d_wall,
+        stop_at_lap,
+        stop_on_collision,
+        window_steps(STUCK_WINDOW_S, dt),
+        STUCK_MIN_PATH_M,
+        _lidar_vector(lidar_params),
+        beam_cos,
+        beam_sin,
+        ctrl.tables,
+        ctrl.pvec,
+        ctrl.state.copy(),
+        ctrl.out.copy(),
+        rng,
+        rows,
+        coll,
     )
-    n_rows = int(ws[W_N_ROWS])
-    n_coll = int(ws[W_N_COLL])
-    end = int(ws[W_END])
-    lap_time = float(ws[W_LAP])
-    fx, fy, fyaw = float(ws[W_X]), float(ws[W_Y]), float(ws[W_YAW])
     rows = rows[:n_rows]
     return trace_from_columns(
         {name: rows[:, i] for i, name in enumerate(TRACE_COLUMNS)},
