@@ -51,7 +51,7 @@ import os
 import types
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -87,6 +87,7 @@ from ..sim.trace import (
     Trace,
     trace_from_columns,
 )
+from ..sim.world import World
 from .spec import COMPILED_CONTROLLERS, Episode
 
 __all__ = [
@@ -563,7 +564,7 @@ def run_fast(
     seg, circ = world_arrays(world)
     pose = validate_start(world, start, robot_params.body_radius_m, seg, circ)
     return _run_checked(
-        seg, circ, pose, robot_params, lidar_params, _dvw_controller(dvw_params, lidar_params), dt, period, n,
+        seg, circ, _grid(world, seg, circ), pose, robot_params, lidar_params, _dvw_controller(dvw_params, lidar_params), dt, period, n,
         d_wall, bool(stop_at_lap), bool(stop_on_collision), rng,
     )  # fmt: skip
 
@@ -586,15 +587,22 @@ def run_compiled(episode: Episode, controller: Any) -> Trace:
     else:
         ctrl = _baseline_controller(str(episode.controller), controller, prof.lidar)
     return _run_checked(
-        seg, circ, episode.start, prof.robot, prof.lidar, ctrl, prof.dt_s, prof.scan_period_s,
+        seg, circ, _grid(episode.world, seg, circ), episode.start, prof.robot, prof.lidar, ctrl, prof.dt_s, prof.scan_period_s,
         num_steps(episode.duration_s, prof.dt_s), episode.d_wall_m, episode.stop_at_lap,
         episode.stop_on_collision, episode.rng(),
     )  # fmt: skip
 
 
+def _grid(world: Any, seg: Any, circ: Any) -> Any:
+    """The grid of ``world``'s arrays ``seg`` and ``circ``: a ``World``'s own (built once
+    per world and kept), else one built for this episode."""
+    return world.grid if isinstance(world, World) else build_grid(seg, circ)
+
+
 def _run_checked(
     seg: Any,
     circ: Any,
+    grid: Any,
     pose: Pose,
     robot_params: RobotParams,
     lidar_params: LidarParams,
@@ -607,7 +615,8 @@ def _run_checked(
     stop_on_collision: bool,
     rng: np.random.Generator,
 ) -> Trace:
-    """The compiled episode on checked values (the world as its arrays, a free start)."""
+    """The compiled episode on checked values (the world as its arrays and their grid,
+    a free start)."""
     run_side = ctrl.side
     # numba types read-only arrays separately: a World's arrays are read-only, the same
     # World unpickled in a worker is not, and either would compile a second signature.
@@ -622,7 +631,7 @@ def _run_checked(
     n_rows, end, lap_time, n_coll, fx, fy, fyaw = compiled_episode(ctrl.kind)(
         seg,
         circ,
-        build_grid(seg, circ),
+        grid,
         pose.x,
         pose.y,
         pose.yaw,
@@ -806,12 +815,19 @@ def _tasks(episodes: list[FastEpisode], workers: int) -> list[tuple[FastEpisode,
     return tasks
 
 
+def _load(ep: FastEpisode) -> None:
+    """Run one control step of ``ep``: the compiled code its episodes run is then in this
+    process (numba compiles a function, or loads it from its cache, on its first call)."""
+    replace(ep, duration_s=ep.dt_s).run()
+
+
 def run_fast_many(episodes: Sequence[FastEpisode], jobs: int | None = None) -> list[Trace]:
     """Run ``episodes`` with ``run_fast``, ``jobs`` processes at a time, in order.
 
-    ``jobs=1`` runs them in this process; ``None`` uses ``os.cpu_count()``. The episode
-    function is compiled (or loaded from the cache) here first, so that forked workers
-    inherit it. Each task is a run of consecutive episodes (``TASK_STEPS``), and the
+    ``jobs=1`` runs them in this process; ``None`` uses ``os.cpu_count()``. One control
+    step of the first episode runs here first, so that numba compiles the episode (or
+    loads it from its cache) once, in this process, and forked workers inherit it
+    instead of each loading it again. Each task is a run of consecutive episodes (``TASK_STEPS``), and the
     traces' columns come back through shared memory: the returned traces' columns are
     read-only views of it. Each episode seeds its own generator from
     ``FastEpisode.seed``, so the result does not depend on ``jobs``.
@@ -826,13 +842,13 @@ def run_fast_many(episodes: Sequence[FastEpisode], jobs: int | None = None) -> l
             raise TypeError(f"episodes[{i}] must be a FastEpisode, got {type(ep).__name__}")
     if not episodes:
         return []
-    compiled_episode()
     if jobs == 1 or len(episodes) == 1:
         return [ep.run() for ep in episodes]
+    _load(episodes[0])
     tasks = _tasks(episodes, min(jobs, len(episodes)))
     workers = min(jobs, len(tasks))
     if not _CAN_FORK:
-        with ProcessPoolExecutor(max_workers=workers, initializer=compiled_episode) as pool:
+        with ProcessPoolExecutor(max_workers=workers, initializer=_load, initargs=(episodes[0],)) as pool:
             return [_trace_of(*p) for done in pool.map(_run_task_piped, tasks) for p in done]
     call = id(tasks)  # unique while this call runs: it holds ``tasks``
     buffers = [mmap.mmap(-1, max(1, sum(_capacity(ep) for ep in task))) for task in tasks]
