@@ -26,6 +26,7 @@
     search_w_radps: 0.5
     stop_turn_w_radps: 0.5      # front stop: turn in place away from the wall at least this fast
     w_max_radps: .inf            # turn-rate limit, v scaled with w (same arc); .inf = none
+    body_stop_lead_s: 0.0        # body stop also looks v * this ahead (the drive's latency); 0 = r_safe_m only
 
     # --- the node ---
     # scan_timeout_s: 0.5       # s; unset (default): max(0.5 s, 2.5 measured scan periods)
