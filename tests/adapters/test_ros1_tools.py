@@ -13,6 +13,7 @@ import math
 import os
 import signal
 import subprocess
+import time
 from pathlib import Path
 from typing import Any
 
@@ -85,6 +86,19 @@ def _one_twist(env: dict[str, str], timeout_s: float) -> str | None:
     return out.stdout
 
 
+def _driving_twist(env: dict[str, str], timeout_s: float) -> str | None:
+    """The first ``/cmd_vel`` message with a forward speed, or the last one seen by the
+    deadline. The node's watchdog sends zeros while scans are late (the publisher starting
+    up, a loaded machine), so one zero message does not show that the node will not drive."""
+    deadline = time.monotonic() + timeout_s
+    twist = None
+    while (left := deadline - time.monotonic()) > 0:
+        twist = _one_twist(env, left)
+        if twist is not None and "x: 0.0\n" not in twist.split("angular")[0]:
+            return twist
+    return twist
+
+
 def test_rosservice_enable_stops_the_node_then_leaves_cmd_vel_alone(
     ros_env: dict[str, str], tmp_path: Path
 ) -> None:
@@ -107,7 +121,7 @@ def test_rosservice_enable_stops_the_node_then_leaves_cmd_vel_alone(
         start_new_session=True,
     )
     try:
-        driving = _one_twist(env, 30.0)
+        driving = _driving_twist(env, 30.0)
         assert driving is not None and "x: 0.0\n" not in driving.split("angular")[0], driving
         off = _run(["rosservice", "call", "/wf_srv/enable", "data: false"], env)
         assert off.returncode == 0 and "success: True" in off.stdout, off.stdout + off.stderr
@@ -116,7 +130,7 @@ def test_rosservice_enable_stops_the_node_then_leaves_cmd_vel_alone(
         assert _one_twist(env, 3.0) is None
         on = _run(["rosservice", "call", "/wf_srv/enable", "data: true"], env)
         assert on.returncode == 0 and "success: True" in on.stdout and "enabled" in on.stdout
-        again = _one_twist(env, 10.0)
+        again = _driving_twist(env, 10.0)
         assert again is not None and "x: 0.0\n" not in again.split("angular")[0], again
     finally:
         _kill(pub)
