@@ -147,8 +147,9 @@ def test_paper_dvw_stops_in_time_on_the_paper_robot() -> None:
     world = BENCHMARKS / "heldout" / "narrow_loop.yaml"
     m = run(resolve_episode(world, "dvw", "paper-robot", seed=0, duration_s=300.0)).metrics
     assert m["collisions"] == 0 and m["end_reason"] == "duration"
-    alone = resolve_episode(world, "dvw", "paper-robot", seed=0, duration_s=300.0, params={"body_stop_lead_s": 0.0})
-    assert run(alone).metrics["collisions"] > 0  # the stop at r_safe alone
+    # the stop at r_safe alone, turning at once (the brake alone also stops it in time here)
+    alone = {"body_stop_lead_s": 0.0, "stop_brake_steps": 0}
+    assert run(resolve_episode(world, "dvw", "paper-robot", seed=0, duration_s=300.0, params=alone)).metrics["collisions"] > 0
 
 
 @pytest.mark.parametrize("bad", [-0.1, 10.5, math.nan, math.inf, "0.5"])

@@ -129,6 +129,19 @@ def test_the_stop_turn_and_the_stuck_end_match_the_plain_loop(stop_turn_w_radps)
     assert_same(f, p)
 
 
+def test_the_stop_brake_matches_the_plain_loop():
+    # A post in the path at speed, on a delayed drive with a wheel acceleration limit:
+    # the stop brakes on the last moving command's turn, then turns away.
+    world = World(np.array([[-1.0, 0.0, 20.0, 0.0]]), circles=np.array([[4.0, 0.8, 0.08]]), name="post")
+    dvw = DVWParams(v_max_mps=0.6, stop_brake_steps=6, body_stop_lead_s=0.58)
+    kw = dict(duration_s=15.0, seed=3, start=(0.0, 0.8, 0.0), stop_at_lap=False)
+    f = compiled.run_fast(world, NOISY_ROBOT, NOISY_LIDAR, dvw, **kw)
+    p = plain(world, NOISY_ROBOT, NOISY_LIDAR, dvw, **kw)
+    braked = (p.v_cmd_mps[1:] == 0.0) & (p.v_cmd_mps[:-1] > 0.0) & np.isclose(p.w_cmd_radps[1:], p.w_cmd_radps[:-1])
+    assert braked.any()
+    assert_same(f, p)
+
+
 def test_a_turn_rate_limit_matches_the_plain_loop():
     world = load_world("scene1")
     dvw = DVWParams(w_max_radps=0.3, stop_turn_w_radps=0.3)

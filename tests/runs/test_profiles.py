@@ -11,7 +11,14 @@ import pytest
 
 from wallfollow.errors import ConfigError
 from wallfollow.runs.metrics import json_safe
-from wallfollow.runs.profiles import PROFILES, Profile, body_stop_lead_s, get_profile, profile_names
+from wallfollow.runs.profiles import (
+    PROFILES,
+    Profile,
+    body_stop_lead_s,
+    get_profile,
+    profile_names,
+    stop_brake_steps,
+)
 
 
 def test_names_and_descriptions_listed_without_building():
@@ -145,3 +152,12 @@ def test_the_body_stop_lead_covers_the_paper_robots_latency_and_braking():
     assert lead == pytest.approx((1.0 / 5.5 - 0.1) + 0.2 + 0.6 / (2.0 * 1.0))
     assert body_stop_lead_s(sim.robot, sim.scan_period_s, sim.dt_s, sim.v_max_mps) == 0.0
     assert robot.dvw_params("right", {"body_stop_lead_s": 0.0}).body_stop_lead_s == 0.0  # a user may turn it off
+
+
+def test_the_stop_brakes_for_the_steps_the_paper_robots_wheels_take_to_stand():
+    sim, robot = get_profile("paper-sim"), get_profile("paper-robot")
+    assert sim.dvw_params("right").stop_brake_steps == 0  # an ideal drive stands within a step
+    assert robot.dvw_params("right").stop_brake_steps == 6  # 0.6 m/s at 1 m/s^2, 0.1 s steps
+    assert stop_brake_steps(robot.robot, robot.dt_s, robot.v_max_mps) == 6
+    assert stop_brake_steps(robot.robot, robot.dt_s, 0.65) == 7
+    assert robot.dvw_params("right", {"stop_brake_steps": 0}).stop_brake_steps == 0  # a user may turn it off

@@ -83,6 +83,7 @@ __all__ = [
     "PARAM_NAMES",
     "P_AXLE",
     "P_BODY_LEAD",
+    "P_BRAKE_STEPS",
     "P_D_EFFECT",
     "P_D_WALL",
     "P_FIT_RANGE",
@@ -102,11 +103,14 @@ __all__ = [
     "P_V_MAX",
     "P_W_MAX",
     "STATE_SIZE",
+    "S_BRAKE_LEFT",
     "S_HAS_PREV",
     "S_HAS_WALL",
     "S_MISSES",
     "S_PREV_D1",
+    "S_PREV_DV",
     "S_PREV_THETA",
+    "S_PREV_V",
     "S_WALL_A",
     "S_WALL_B",
     "S_WALL_D",
@@ -127,6 +131,7 @@ __all__ = [
     "out_size",
     "pd_delta_v",
     "speed_law",
+    "stop_brake_left",
     "stop_turn_dv",
     "wall_points",
     "wheel_speeds",
@@ -156,7 +161,8 @@ P_STOP_TURN_W = 15
 P_W_MAX = 16  # inf: no turn-rate limit
 P_N_FRONT = 17  # how many of the front beams are eq. (3)'s; the body stop's beams follow
 P_BODY_LEAD = 18  # s of travel at eq. (8)'s speed the body stop adds to r_safe (0: none)
-P_SIZE = 19
+P_BRAKE_STEPS = 19  # steps the stop brakes on the last moving command's turn before it turns
+P_SIZE = 20
 #: ``DVWParams`` field (or property) behind each ``P_*`` index (``side`` is packed as -1 / +1).
 PARAM_NAMES = (
     "fit_range_m",
@@ -178,6 +184,7 @@ PARAM_NAMES = (
     "w_max_radps",
     "n_front_beams",
     "body_stop_lead_s",
+    "stop_brake_steps",
 )
 
 S_HAS_PREV = 0  # 1.0 when the previous call fitted a wall (derivative memory is valid)
@@ -191,7 +198,10 @@ S_WALL_D = 7
 S_WALL_THETA = 8
 S_WALL_N = 9
 S_WALL_RESIDUAL = 10
-STATE_SIZE = 11
+S_PREV_V = 11  # the last command's v, m/s (0 after a reset: at rest)
+S_PREV_DV = 12  # the last command's dv, m/s
+S_BRAKE_LEFT = 13  # brake steps the stop still holds (see stop_brake_left)
+STATE_SIZE = 14
 
 O_V = 0  # forward speed v, m/s (eq. 8)
 O_W = 1  # yaw rate w, rad/s (eq. 11)
@@ -491,6 +501,29 @@ def stop_turn_dv(dv_mps: float, side: float, w_min_radps: float, axle_m: float) 
     return -side * half
 
 
+def stop_brake_left(blocked: bool, v_prev_mps: float, left: float, brake_steps: float, v_max_mps: float) -> float:
+    """The steps the stop still brakes, this one included (a safety addition).
+
+    A drive with a wheel acceleration limit brakes at its full rate only on a command
+    that changes both wheels by the same amount: ``v = 0`` on the wheel difference ``dv``
+    it already drives, a turn in place at the rate it has (a circular body touches
+    nothing turning on the spot). The stop turn asks for the opposite turn at once; the
+    wheels then spend most of their limit on the turn and the body runs on into what
+    stopped it. So when the stop fires on a robot whose last command moved
+    (``v_prev_mps > 0``), it first holds the last command's ``dv`` at ``v = 0`` for
+    ``ceil(brake_steps * v_prev / v_max)`` steps, the time the wheels take to stand from
+    that speed, and turns after that. ``left`` counts down while the stop holds and is 0
+    once it releases; a brake starts only after a moving command, so it cannot repeat
+    while the robot stands, and the stop turn follows within ``brake_steps`` steps.
+    ``brake_steps`` 0 turns at once (the paper's ideal drive stands within a step).
+    """
+    if not blocked:
+        return 0.0
+    if v_prev_mps > 0.0:
+        return float(math.ceil(brake_steps * v_prev_mps / v_max_mps))
+    return left
+
+
 def limit_turn_rate(v_mps: float, w_radps: float, w_max_radps: float) -> tuple[float, float]:
     """``(v, w)`` within the turn-rate limit, on the same arc: ``|w| <= w_max_radps``.
 
@@ -615,12 +648,20 @@ def dvw_step(
             dv = side * (0.5 * params[P_SEARCH_W] * axle)
             mode = MODE_SEARCH if state[S_HAS_WALL] != 0.0 else MODE_NO_WALL
 
+    brake_left = stop_brake_left(blocked, state[S_PREV_V], state[S_BRAKE_LEFT], params[P_BRAKE_STEPS], params[P_V_MAX])
+    if brake_left > 0.0:
+        dv = state[S_PREV_DV]  # v is 0: the last command's turn, in place
+        brake_left -= 1.0
+    state[S_BRAKE_LEFT] = brake_left
+
     v_left, v_right, w = wheel_speeds(v, dv, axle)
     v_lim, w_lim = limit_turn_rate(v, w, params[P_W_MAX])
     if w_lim != w:
         v = v_lim
         w = w_lim
         dv = 0.5 * w * axle
+    state[S_PREV_V] = v
+    state[S_PREV_DV] = dv
     out[O_V] = v
     out[O_W] = w
     out[O_DV] = dv
@@ -650,6 +691,7 @@ _KERNEL = (
     "pd_delta_v",
     "wheel_speeds",
     "stop_turn_dv",
+    "stop_brake_left",
     "limit_turn_rate",
     "dvw_step",
 )

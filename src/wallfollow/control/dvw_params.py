@@ -52,12 +52,13 @@ PARAM_BOUNDS: dict[str, tuple[float, float]] = {
 }
 #: The largest finite turn-rate limit, rad/s (``w_max_radps``; ``inf`` is no limit).
 MAX_W_MAX_RADPS = 100.0
-#: The most control steps a lost wall is held.
+#: The most control steps a lost wall is held (and the stop brakes).
 MAX_HOLD_STEPS = 100_000
 
 _DEFAULT_WALL_DEG = (0.0, -4.5, -6.0, -9.0, -18.0, -45.0, -60.0, -90.0)
 _DEFAULT_FRONT_DEG = (-18.0, 0.0, 18.0)
 _ANGLE_FIELDS = ("wall_beam_angles_rad", "front_beam_angles_rad")
+_STEP_FIELDS = ("hold_steps", "stop_brake_steps")
 
 
 def _fail(field: str, message: str) -> ConfigError:
@@ -122,9 +123,18 @@ class DVWParams:
             and this is that extra time (the ``paper-robot`` profile sets it from its
             scan period, delay and wheel acceleration, docs/reproduction.md). The
             default 0 is the stop at ``r_safe_m`` alone, as in ``paper-sim``.
+        stop_brake_steps: control steps the stop brakes before its turn, an integer in
+            ``[0, MAX_HOLD_STEPS]`` (``dvw_core.stop_brake_left``, a safety addition):
+            when the stop fires on a moving robot, it holds ``v = 0`` on the last
+            command's wheel difference, which a drive with a wheel acceleration limit
+            follows at its full deceleration, for ``ceil(stop_brake_steps * v / v_max)``
+            steps (``v`` the last command's speed), then turns. The ``paper-robot``
+            profile sets the steps its wheels take to stand from ``v_max``; the default
+            0 turns at once, as in ``paper-sim``.
 
-    Every number also lies within its ``PARAM_BOUNDS`` range (``hold_steps`` at most
-    ``MAX_HOLD_STEPS``), so every accepted set gives finite commands.
+    Every number also lies within its ``PARAM_BOUNDS`` range (``hold_steps`` and
+    ``stop_brake_steps`` at most ``MAX_HOLD_STEPS``), so every accepted set gives finite
+    commands.
 
     Raises:
         ConfigError: naming the field, for a wrong type or a nonsensical value.
@@ -151,6 +161,7 @@ class DVWParams:
     stop_turn_w_radps: float = 0.5
     w_max_radps: float = math.inf
     body_stop_lead_s: float = 0.0
+    stop_brake_steps: int = 0
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -160,7 +171,7 @@ class DVWParams:
         set_(self, "wall_beam_angles_rad", _angles("wall_beam_angles_rad", self.wall_beam_angles_rad, 2, math.pi, False))
         set_(self, "front_beam_angles_rad", _angles("front_beam_angles_rad", self.front_beam_angles_rad, 1, math.pi / 2, True))
         for f in dataclasses.fields(self):
-            if f.name in _ANGLE_FIELDS or f.name in ("side", "hold_steps", "w_max_radps"):
+            if f.name in _ANGLE_FIELDS or f.name in ("side", *_STEP_FIELDS, "w_max_radps"):
                 continue
             set_(self, f.name, real_number(getattr(self, f.name), f.name))
         positive = ("fit_range_m", "front_clip_m", "r_safe_m", "v_max_mps", "axle_m", "w_max_radps")
@@ -186,10 +197,11 @@ class DVWParams:
         if math.isfinite(self.w_max_radps) and self.w_max_radps > MAX_W_MAX_RADPS:
             raise _fail("w_max_radps", f"must be <= {MAX_W_MAX_RADPS:g} rad/s or inf, got {self.w_max_radps:g}")
         check_side(self.side)
-        hold = self.hold_steps
-        if isinstance(hold, bool) or not isinstance(hold, (int, np.integer)) or not 0 <= hold <= MAX_HOLD_STEPS:
-            raise _fail("hold_steps", f"must be an integer in [0, {MAX_HOLD_STEPS}], got {short_repr(hold)}")
-        set_(self, "hold_steps", int(hold))
+        for name in _STEP_FIELDS:
+            steps = getattr(self, name)
+            if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or not 0 <= steps <= MAX_HOLD_STEPS:
+                raise _fail(name, f"must be an integer in [0, {MAX_HOLD_STEPS}], got {short_repr(steps)}")
+            set_(self, name, int(steps))
 
     # ------------------------------------------------------------------ derived
     @property

@@ -40,6 +40,7 @@ __all__ = [
     "paper_robot",
     "paper_sim",
     "profile_names",
+    "stop_brake_steps",
     "with_lidar",
 ]
 
@@ -61,8 +62,8 @@ class Profile:
         dvw_overrides: further ``DVWParams`` fields this profile sets, as
             ``(key, value)`` pairs with SI keys. The paper kept its gains between
             simulation and robot, so ``paper-sim`` sets none and ``paper-robot`` only the
-            safety addition that depends on its timing, ``body_stop_lead_s``
-            (:func:`body_stop_lead_s`).
+            safety additions that depend on its timing and drive, ``body_stop_lead_s``
+            (:func:`body_stop_lead_s`) and ``stop_brake_steps`` (:func:`stop_brake_steps`).
         w_max_radps: the robot's turn-rate limit every controller is built with, rad/s
             (DVW's ``w_max_radps``, the baselines' ``BaselineParams.w_max_radps``);
             ``inf`` for none (``paper-sim``: the paper's ideal drive).
@@ -178,6 +179,18 @@ def body_stop_lead_s(robot: RobotParams, scan_period_s: float, dt_s: float, v_ma
     return max(0.0, scan_period_s - dt_s) + robot.delay_s + braking_s
 
 
+def stop_brake_steps(robot: RobotParams, dt_s: float, v_max_mps: float) -> int:
+    """``DVWParams.stop_brake_steps`` for a drive and a control step: the steps its wheels,
+    at their acceleration limit ``a``, take to stand from ``v_max``, ``ceil(v_max / (a dt))``.
+
+    ``body_stop_lead_s`` assumes that braking; a drive without a limit stands within a
+    step (``paper-sim``: 0, the stop turns at once).
+    """
+    if math.isinf(robot.wheel_accel_max_mps2):
+        return 0
+    return math.ceil(v_max_mps / (robot.wheel_accel_max_mps2 * dt_s) - 1e-9)
+
+
 def paper_sim() -> Profile:
     """The paper's simulation (Sec. IV-A), see ``docs/reproduction.md``."""
     from ..sim.lidar_presets import paper_lidar
@@ -220,7 +233,10 @@ def paper_robot() -> Profile:
         robot=robot,
         v_max_mps=v_max_mps,
         dt_s=dt_s,
-        dvw_overrides=(("body_stop_lead_s", body_stop_lead_s(robot, 1.0 / float(lidar.rate_hz), dt_s, v_max_mps)),),
+        dvw_overrides=(
+            ("body_stop_lead_s", body_stop_lead_s(robot, 1.0 / float(lidar.rate_hz), dt_s, v_max_mps)),
+            ("stop_brake_steps", stop_brake_steps(robot, dt_s, v_max_mps)),
+        ),
         w_max_radps=PAPER_ROBOT_W_MAX_RADPS,
     )
 
