@@ -40,7 +40,9 @@ Modes (``out[O_MODE]``, names in ``MODE_NAMES``):
   PD law still turns the robot in place (the paper's dead-end escape, no switch), at
   least at ``stop_turn_w_radps`` away from the wall (:func:`stop_turn_dv`, a safety
   addition: where eq. (12)'s angle and distance terms cancel, the paper's law alone
-  would stand still for good).
+  would stand still for good). On a robot whose last command moved, the stop first
+  brakes: ``v = 0`` on that command's wheel difference for up to ``stop_brake_steps``
+  steps (:func:`stop_brake_left`, a safety addition), in any mode.
 * ``MODE_HOLD`` ("hold"): no usable fit this call; for up to ``hold_steps`` consecutive
   calls the last wall's d and theta drive eq. (12) with derivative terms 0.
 * ``MODE_SEARCH`` ("search"): no usable fit for longer than that: a slow arc toward the
