@@ -66,7 +66,13 @@ def test_beam_tables_list_the_front_beams_then_every_beam_ahead() -> None:
     n = p.n_front_beams
     assert n == 3 and list(np.degrees(np.arccos(t.front_cos[:n])).round(6)) == [18.0, 0.0, 18.0]
     ahead = t.front_idx[n:]
-    assert len(ahead) == 179 and np.all(t.front_cos[n:] > 0.0)  # -89 .. 89 degrees
+    m = len(t.front_idx)
+    assert len(ahead) == 179 and np.all(t.front_cos[n:m] > 0.0)  # -89 .. 89 degrees
+    # then the sines of the same beams, in the same order: -18, 0, 18, then -89 .. 89
+    assert len(t.front_cos) == 2 * m
+    assert np.degrees(np.arctan2(t.front_cos[m:], t.front_cos[:m]))[[0, 1, 2, 3, -1]].round(6).tolist() == [
+        -18.0, 0.0, 18.0, -89.0, 89.0,
+    ]  # fmt: skip
     assert DVWParams().to_vector()[core.P_N_FRONT] == 3.0
 
 
@@ -147,8 +153,8 @@ def test_paper_dvw_stops_in_time_on_the_paper_robot() -> None:
     world = BENCHMARKS / "heldout" / "narrow_loop.yaml"
     m = run(resolve_episode(world, "dvw", "paper-robot", seed=0, duration_s=300.0)).metrics
     assert m["collisions"] == 0 and m["end_reason"] == "duration"
-    # the stop at r_safe alone, turning at once (the brake alone also stops it in time here)
-    alone = {"body_stop_lead_s": 0.0, "stop_brake_steps": 0}
+    # the stop at r_safe alone, turning at once (the drive model alone also stops it in time here)
+    alone = {"body_stop_lead_s": 0.0, "wheel_accel_max_mps2": None}
     assert run(resolve_episode(world, "dvw", "paper-robot", seed=0, duration_s=300.0, params=alone)).metrics["collisions"] > 0
 
 

@@ -339,11 +339,11 @@ def test_numba_compiled_core_matches_python(compiled: object) -> None:
 
 def test_numba_compiled_core_matches_python_through_the_stop_brake(compiled: object) -> None:
     # Moving toward a far right wall, then a wall 0.25 m ahead: the brake steps, then the
-    # stop turn, then moving again and a second brake.
+    # stop turn, then moving again and a second brake, on a drive with a delay and limits.
     far = strategies.straight_wall_scan(1.5, 0.0)
     ahead = strategies.segments_scan([[0.25, 5.0, 0.25, -5.0], [-5.0, -1.5, 5.0, -1.5]])
     scans = [far] * 3 + [ahead] * 8 + [far] * 2 + [ahead] * 3
-    _python_and_numba(compiled, DVWParams(v_max_mps=0.6, stop_brake_steps=4), scans)
+    _python_and_numba(compiled, DVWParams(v_max_mps=0.6, drive_delay_s=0.2, wheel_speed_max_mps=0.8, wheel_accel_max_mps2=1.0), scans)
 
 
 @settings(max_examples=60, deadline=None)

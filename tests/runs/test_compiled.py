@@ -131,14 +131,16 @@ def test_the_stop_turn_and_the_stuck_end_match_the_plain_loop(stop_turn_w_radps)
 
 def test_the_stop_brake_matches_the_plain_loop():
     # A post in the path at speed, on a delayed drive with a wheel acceleration limit:
-    # the stop brakes on the last moving command's turn, then turns away.
+    # the stop brakes on the wheel difference its drive model predicts, then turns away.
     world = World(np.array([[-1.0, 0.0, 20.0, 0.0]]), circles=np.array([[4.0, 0.8, 0.08]]), name="post")
-    dvw = DVWParams(v_max_mps=0.6, stop_brake_steps=6, body_stop_lead_s=0.58)
+    drive = {"drive_delay_s": NOISY_ROBOT.delay_s, "wheel_speed_max_mps": NOISY_ROBOT.wheel_speed_max_mps,
+             "wheel_accel_max_mps2": NOISY_ROBOT.wheel_accel_max_mps2}  # fmt: skip
+    dvw = DVWParams(v_max_mps=0.6, body_stop_lead_s=0.58, **drive)
     kw = dict(duration_s=15.0, seed=3, start=(0.0, 0.8, 0.0), stop_at_lap=False)
     f = compiled.run_fast(world, NOISY_ROBOT, NOISY_LIDAR, dvw, **kw)
     p = plain(world, NOISY_ROBOT, NOISY_LIDAR, dvw, **kw)
-    braked = (p.v_cmd_mps[1:] == 0.0) & (p.v_cmd_mps[:-1] > 0.0) & np.isclose(p.w_cmd_radps[1:], p.w_cmd_radps[:-1])
-    assert braked.any()
+    first = np.flatnonzero((p.v_cmd_mps[1:] == 0.0) & (p.v_cmd_mps[:-1] > 0.0)) + 1
+    assert first.size and (p.w_cmd_radps[first] < dvw.stop_turn_w_radps - 1e-9).any()  # braking, not yet turning
     assert_same(f, p)
 
 

@@ -9,15 +9,16 @@ import pickle
 
 import pytest
 
+from wallfollow.control.dvw import DVWParams
 from wallfollow.errors import ConfigError
 from wallfollow.runs.metrics import json_safe
 from wallfollow.runs.profiles import (
     PROFILES,
     Profile,
     body_stop_lead_s,
+    drive_model,
     get_profile,
     profile_names,
-    stop_brake_steps,
 )
 
 
@@ -154,10 +155,16 @@ def test_the_body_stop_lead_covers_the_paper_robots_latency_and_braking():
     assert robot.dvw_params("right", {"body_stop_lead_s": 0.0}).body_stop_lead_s == 0.0  # a user may turn it off
 
 
-def test_the_stop_brakes_for_the_steps_the_paper_robots_wheels_take_to_stand():
+def test_the_paper_robots_drive_model_is_its_drive():
     sim, robot = get_profile("paper-sim"), get_profile("paper-robot")
-    assert sim.dvw_params("right").stop_brake_steps == 0  # an ideal drive stands within a step
-    assert robot.dvw_params("right").stop_brake_steps == 6  # 0.6 m/s at 1 m/s^2, 0.1 s steps
-    assert stop_brake_steps(robot.robot, robot.dt_s, robot.v_max_mps) == 6
-    assert stop_brake_steps(robot.robot, robot.dt_s, 0.65) == 7
-    assert robot.dvw_params("right", {"stop_brake_steps": 0}).stop_brake_steps == 0  # a user may turn it off
+    defaults = DVWParams()
+    for key in ("drive_delay_s", "wheel_speed_max_mps", "wheel_accel_max_mps2", "control_period_s"):
+        assert getattr(sim.dvw_params("right"), key) == getattr(defaults, key)  # an ideal drive: no model
+    p = robot.dvw_params("right")
+    assert (p.drive_delay_s, p.wheel_speed_max_mps, p.wheel_accel_max_mps2, p.control_period_s) == (0.2, 0.8, 1.0, 0.1)
+    assert p.drive_delay_steps == robot.robot.delay_steps(robot.dt_s) == 2
+    assert dict(drive_model(robot.robot, robot.dt_s)) == {
+        "drive_delay_s": 0.2, "wheel_speed_max_mps": 0.8, "wheel_accel_max_mps2": 1.0, "control_period_s": 0.1,
+    }  # fmt: skip
+    off = robot.dvw_params("right", {"wheel_accel_max_mps2": None})  # a user may turn it off
+    assert math.isinf(off.wheel_step_change_mps)

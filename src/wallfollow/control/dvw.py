@@ -12,6 +12,7 @@ here, where users import them from.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -45,8 +46,10 @@ class _Lookups(NamedTuple):
     eq. (3)'s, without the body stop's. The body stop (``dvw_core.body_blocked``) loops
     in Python over every beam ahead of the axle, yet it can only fire on a reading
     ``<= r_safe_m + v * body_stop_lead_s <= reach_m`` (``v <= v_max_mps``, and -inf
-    reads as 0): when the smallest raw range of the ``body`` beams (NaN ignored) exceeds
-    ``reach_m``, it cannot fire, and ``short`` gives the same command without the loop.
+    reads as 0), and the swept path (``dvw_core.swept_path_blocked``) only on a reading
+    within its longest path plus its half width: when the smallest raw range of the
+    ``body`` beams (NaN ignored) exceeds ``reach_m``, neither can fire, and ``short``
+    gives the same command without the loops.
     """
 
     full: _Lookup
@@ -75,13 +78,16 @@ def _python_lookup(tables: BeamTables) -> _Lookup:
 def _python_lookups(tables: BeamTables, params: DVWParams) -> _Lookups:
     n = params.n_front_beams
     body = tables.front_idx[n:]
-    short = tables._replace(front_idx=tables.front_idx[:n], front_cos=tables.front_cos[:n])
-    return _Lookups(
-        _python_lookup(tables),
-        _python_lookup(short),
-        np.array(body[body >= 0], dtype=np.intp),
-        params.r_safe_m + params.v_max_mps * params.body_stop_lead_s,
-    )
+    cos = tables.front_cos
+    m = len(tables.front_idx)
+    short = tables._replace(front_idx=tables.front_idx[:n], front_cos=np.concatenate((cos[:n], cos[m : m + n])))
+    reach_m = params.r_safe_m + params.v_max_mps * params.body_stop_lead_s
+    if math.isfinite(params.wheel_accel_max_mps2):
+        # The swept path runs at most its steps at v_max and looks that far plus the corridor's half width.
+        steps = params.drive_delay_steps + 3 + math.ceil(params.v_max_mps / params.wheel_step_change_mps)
+        path_m = steps * params.v_max_mps * params.control_period_s
+        reach_m = max(reach_m, path_m + core.BODY_HALF_WIDTH_SHARE * params.r_safe_m)
+    return _Lookups(_python_lookup(tables), _python_lookup(short), np.array(body[body >= 0], dtype=np.intp), reach_m)
 
 
 # ---------------------------------------------------------------------- controller

@@ -40,9 +40,11 @@ Modes (``out[O_MODE]``, names in ``MODE_NAMES``):
   PD law still turns the robot in place (the paper's dead-end escape, no switch), at
   least at ``stop_turn_w_radps`` away from the wall (:func:`stop_turn_dv`, a safety
   addition: where eq. (12)'s angle and distance terms cancel, the paper's law alone
-  would stand still for good). On a robot whose last command moved, the stop first
-  brakes: ``v = 0`` on that command's wheel difference for up to ``stop_brake_steps``
-  steps (:func:`stop_brake_left`, a safety addition), in any mode.
+  would stand still for good). On a drive with a wheel acceleration limit the stop
+  also fires when the path the body sweeps while it brakes reaches a return
+  (:func:`swept_path_blocked`), and while the wheels a command meets still move (the
+  drive model's prediction, :func:`drive_predict`) it first brakes: ``v = 0`` on the
+  wheel difference they drive, in any mode (safety additions).
 * ``MODE_HOLD`` ("hold"): no usable fit this call; for up to ``hold_steps`` consecutive
   calls the last wall's d and theta drive eq. (12) with derivative terms 0.
 * ``MODE_SEARCH`` ("search"): no usable fit for longer than that: a slow arc toward the
@@ -85,7 +87,7 @@ __all__ = [
     "PARAM_NAMES",
     "P_AXLE",
     "P_BODY_LEAD",
-    "P_BRAKE_STEPS",
+    "P_DELAY_STEPS",
     "P_D_EFFECT",
     "P_D_WALL",
     "P_FIT_RANGE",
@@ -103,25 +105,33 @@ __all__ = [
     "P_SIZE",
     "P_STOP_TURN_W",
     "P_V_MAX",
+    "P_WHEEL_CHANGE",
+    "P_WHEEL_MAX",
     "P_W_MAX",
+    "P_DT",
+    "MAX_DRIVE_DELAY_STEPS",
     "STATE_SIZE",
-    "S_BRAKE_LEFT",
+    "S_FIFO",
+    "S_FIFO_HEAD",
     "S_HAS_PREV",
     "S_HAS_WALL",
     "S_MISSES",
     "S_PREV_D1",
-    "S_PREV_DV",
     "S_PREV_THETA",
-    "S_PREV_V",
     "S_WALL_A",
     "S_WALL_B",
     "S_WALL_D",
     "S_WALL_N",
     "S_WALL_RESIDUAL",
     "S_WALL_THETA",
+    "S_WHEEL_L",
+    "S_WHEEL_R",
     "body_blocked",
     "compile_core",
     "distance_error",
+    "drive_predict",
+    "drive_record",
+    "drive_wheels",
     "dvw_step",
     "fit_line",
     "fit_residual",
@@ -133,7 +143,7 @@ __all__ = [
     "out_size",
     "pd_delta_v",
     "speed_law",
-    "stop_brake_left",
+    "swept_path_blocked",
     "stop_turn_dv",
     "wall_points",
     "wheel_speeds",
@@ -163,8 +173,11 @@ P_STOP_TURN_W = 15
 P_W_MAX = 16  # inf: no turn-rate limit
 P_N_FRONT = 17  # how many of the front beams are eq. (3)'s; the body stop's beams follow
 P_BODY_LEAD = 18  # s of travel at eq. (8)'s speed the body stop adds to r_safe (0: none)
-P_BRAKE_STEPS = 19  # steps the stop brakes on the last moving command's turn before it turns
-P_SIZE = 20
+P_DELAY_STEPS = 19  # the drive's delay, whole control steps (0: commands act at once)
+P_WHEEL_MAX = 20  # the drive's wheel speed limit, m/s (inf: none)
+P_WHEEL_CHANGE = 21  # the largest change of a wheel's speed in one control step, m/s (inf: none)
+P_DT = 22  # the control step the drive model assumes, s
+P_SIZE = 23
 #: ``DVWParams`` field (or property) behind each ``P_*`` index (``side`` is packed as -1 / +1).
 PARAM_NAMES = (
     "fit_range_m",
@@ -186,7 +199,10 @@ PARAM_NAMES = (
     "w_max_radps",
     "n_front_beams",
     "body_stop_lead_s",
-    "stop_brake_steps",
+    "drive_delay_steps",
+    "wheel_speed_max_mps",
+    "wheel_step_change_mps",
+    "control_period_s",
 )
 
 S_HAS_PREV = 0  # 1.0 when the previous call fitted a wall (derivative memory is valid)
@@ -200,10 +216,16 @@ S_WALL_D = 7
 S_WALL_THETA = 8
 S_WALL_N = 9
 S_WALL_RESIDUAL = 10
-S_PREV_V = 11  # the last command's v, m/s (0 after a reset: at rest)
-S_PREV_DV = 12  # the last command's dv, m/s
-S_BRAKE_LEFT = 13  # brake steps the stop still holds (see stop_brake_left)
-STATE_SIZE = 14
+# The drive model (see drive_record): the wheel speeds the motors drive this step, m/s
+# (left, right; 0 after a reset: at rest), and the commands still in the drive's delay,
+# a ring of (v, w) pairs with its oldest at S_FIFO_HEAD.
+S_WHEEL_L = 11
+S_WHEEL_R = 12
+S_FIFO_HEAD = 13
+S_FIFO = 14
+#: The longest drive delay the state holds, control steps.
+MAX_DRIVE_DELAY_STEPS = 10
+STATE_SIZE = S_FIFO + 2 * MAX_DRIVE_DELAY_STEPS
 
 O_V = 0  # forward speed v, m/s (eq. 8)
 O_W = 1  # yaw rate w, rad/s (eq. 11)
@@ -503,27 +525,155 @@ def stop_turn_dv(dv_mps: float, side: float, w_min_radps: float, axle_m: float) 
     return -side * half
 
 
-def stop_brake_left(blocked: bool, v_prev_mps: float, left: float, brake_steps: float, v_max_mps: float) -> float:
-    """The steps the stop still brakes, this one included (a safety addition).
+def drive_wheels(
+    v_mps: float, w_radps: float, left_mps: float, right_mps: float, axle_m: float, wheel_max_mps: float,
+    change_max_mps: float,
+) -> tuple[float, float]:
+    """The wheel speeds ``(left, right)``, m/s, a drive gives a command ``(v, w)`` that
+    reaches its motors while they turn at ``(left_mps, right_mps)``: eq. (10)'s wheels,
+    both scaled by one factor to ``wheel_max_mps``, then their change scaled by one factor
+    to ``change_max_mps`` (the wheel acceleration limit over a control step). This is the
+    controller's model of the drive, the same rule as the simulator's actuation (``inf``:
+    no limit)."""
+    half = 0.5 * w_radps * axle_m
+    left = v_mps - half
+    right = v_mps + half
+    top = max(abs(left), abs(right))
+    if top > wheel_max_mps:
+        k = wheel_max_mps / top
+        left *= k
+        right *= k
+    dl = left - left_mps
+    dr = right - right_mps
+    top = max(abs(dl), abs(dr))
+    if top > change_max_mps:
+        k = change_max_mps / top
+        return left_mps + dl * k, right_mps + dr * k
+    return left, right
 
-    A drive with a wheel acceleration limit brakes at its full rate only on a command
-    that changes both wheels by the same amount: ``v = 0`` on the wheel difference ``dv``
-    it already drives, a turn in place at the rate it has (a circular body touches
-    nothing turning on the spot). The stop turn asks for the opposite turn at once; the
-    wheels then spend most of their limit on the turn and the body runs on into what
-    stopped it. So when the stop fires on a robot whose last command moved
-    (``v_prev_mps > 0``), it first holds the last command's ``dv`` at ``v = 0`` for
-    ``ceil(brake_steps * v_prev / v_max)`` steps, the time the wheels take to stand from
-    that speed, and turns after that. ``left`` counts down while the stop holds and is 0
-    once it releases; a brake starts only after a moving command, so it cannot repeat
-    while the robot stands, and the stop turn follows within ``brake_steps`` steps.
-    ``brake_steps`` 0 turns at once (the paper's ideal drive stands within a step).
+
+def drive_predict(state: FloatSeq, params: FloatSeq) -> tuple[float, float]:
+    """The wheel speeds ``(left, right)``, m/s, the motors turn at when a command issued
+    now reaches them: the model's wheels of this step (``drive_record``) carried through
+    the commands still in the delay. With no delay they are this step's wheels."""
+    n = int(params[P_DELAY_STEPS])
+    axle = params[P_AXLE]
+    left = state[S_WHEEL_L]
+    right = state[S_WHEEL_R]
+    head = int(state[S_FIFO_HEAD])
+    for j in range(n):
+        at = S_FIFO + 2 * ((head + j) % n)
+        left, right = drive_wheels(
+            state[at], state[at + 1], left, right, axle, params[P_WHEEL_MAX], params[P_WHEEL_CHANGE]
+        )
+    return left, right
+
+
+def drive_record(state: FloatBuf, params: FloatSeq, v_mps: float, w_radps: float) -> None:
+    """Pass the command issued now through the drive model (a safety addition's memory).
+
+    The command enters the delay ring (``drive_delay_steps`` long) and the one issued that
+    many steps ago leaves it and sets the model's wheels of the next step through
+    :func:`drive_wheels`, as the drive itself does. Only the controller's own commands go
+    in, so the model is exact for a drive that follows this rule, and slip or a drive the
+    model does not know only shifts the wheel speeds it predicts.
     """
-    if not blocked:
-        return 0.0
-    if v_prev_mps > 0.0:
-        return float(math.ceil(brake_steps * v_prev_mps / v_max_mps))
-    return left
+    n = int(params[P_DELAY_STEPS])
+    v = v_mps
+    w = w_radps
+    if n > 0:
+        head = int(state[S_FIFO_HEAD])
+        at = S_FIFO + 2 * head
+        v = state[at]
+        w = state[at + 1]
+        state[at] = v_mps
+        state[at + 1] = w_radps
+        state[S_FIFO_HEAD] = float((head + 1) % n)
+    left, right = drive_wheels(
+        v, w, state[S_WHEEL_L], state[S_WHEEL_R], params[P_AXLE], params[P_WHEEL_MAX], params[P_WHEEL_CHANGE]
+    )
+    state[S_WHEEL_L] = left
+    state[S_WHEEL_R] = right
+
+
+def _pose_hits(
+    ranges: FloatSeq, range_min_m: float, range_max_m: float, front_idx: IntSeq, front_cos: FloatSeq, start: int,
+    x_m: float, y_m: float, radius_m: float,
+) -> bool:
+    """True when a beam ahead of the axle returns within ``radius_m`` of ``(x_m, y_m)``."""
+    n = len(front_idx)
+    reach = math.sqrt(x_m * x_m + y_m * y_m) + radius_m
+    r2 = radius_m * radius_m
+    for k in range(start, n):
+        i = front_idx[k]
+        if i >= 0:
+            value = front_reading(ranges[i], range_min_m, range_max_m, math.inf)
+            if value <= reach:
+                dx = value * front_cos[k] - x_m
+                dy = value * front_cos[n + k] - y_m
+                if dx * dx + dy * dy <= r2:
+                    return True
+    return False
+
+
+def swept_path_blocked(
+    ranges: FloatSeq,
+    range_min_m: float,
+    range_max_m: float,
+    front_idx: IntSeq,
+    front_cos: FloatSeq,
+    start: int,
+    radius_m: float,
+    state: FloatSeq,
+    params: FloatSeq,
+    v_mps: float,
+    w_radps: float,
+) -> bool:
+    """True when the body, driving the command ``(v, w)`` for one step and braking after
+    it, would come within ``radius_m`` of a return ahead (a safety addition).
+
+    The drive model (:func:`drive_record`) gives the path: the commands still in the delay,
+    then this one, then the brake, ``v = 0`` on the wheel difference the model then drives
+    (both wheels slow alike, at the acceleration limit), until the wheels stand. A robot
+    that turns while it stops moves on an arc, and the heading it swings to can carry the
+    body onto a return that the straight corridor of :func:`body_blocked` has beside it.
+    Each step's end pose is checked (the steps are at most a few centimetres). Beam ``k``
+    of ``front_idx[start:]`` has its cosine at ``front_cos[k]`` and its sine at
+    ``front_cos[len(front_idx) + k]``. The path ends within ``drive_delay_steps + 1 +
+    ceil(v_max / wheel_step_change_mps)`` steps.
+    """
+    n = int(params[P_DELAY_STEPS])
+    axle = params[P_AXLE]
+    wheel_max = params[P_WHEEL_MAX]
+    change = params[P_WHEEL_CHANGE]
+    dt = params[P_DT]
+    left = state[S_WHEEL_L]
+    right = state[S_WHEEL_R]
+    head = int(state[S_FIFO_HEAD])
+    brake_steps = 2
+    if change < math.inf:
+        brake_steps += int(math.ceil(params[P_V_MAX] / change))
+    x = 0.0
+    y = 0.0
+    heading = 0.0
+    for j in range(n + 1 + brake_steps):
+        if j < n:
+            at = S_FIFO + 2 * ((head + j) % n)
+            left, right = drive_wheels(state[at], state[at + 1], left, right, axle, wheel_max, change)
+        elif j == n:
+            left, right = drive_wheels(v_mps, w_radps, left, right, axle, wheel_max, change)
+        else:
+            if not left + right > 0.0:
+                break
+            left, right = drive_wheels(0.0, (right - left) / axle, left, right, axle, wheel_max, change)
+        v = 0.5 * (left + right)
+        w = (right - left) / axle
+        x += v * dt * math.cos(heading + 0.5 * w * dt)
+        y += v * dt * math.sin(heading + 0.5 * w * dt)
+        heading += w * dt
+        if _pose_hits(ranges, range_min_m, range_max_m, front_idx, front_cos, start, x, y, radius_m):
+            return True
+    return False
 
 
 def limit_turn_rate(v_mps: float, w_radps: float, w_max_radps: float) -> tuple[float, float]:
@@ -650,11 +800,24 @@ def dvw_step(
             dv = side * (0.5 * params[P_SEARCH_W] * axle)
             mode = MODE_SEARCH if state[S_HAS_WALL] != 0.0 else MODE_NO_WALL
 
-    brake_left = stop_brake_left(blocked, state[S_PREV_V], state[S_BRAKE_LEFT], params[P_BRAKE_STEPS], params[P_V_MAX])
-    if brake_left > 0.0:
-        dv = state[S_PREV_DV]  # v is 0: the last command's turn, in place
-        brake_left -= 1.0
-    state[S_BRAKE_LEFT] = brake_left
+    if params[P_WHEEL_CHANGE] < math.inf:
+        if not blocked:
+            v_c, w_c = limit_turn_rate(v, 2.0 * dv / axle, params[P_W_MAX])
+            radius = BODY_HALF_WIDTH_SHARE * r_safe
+            if swept_path_blocked(
+                ranges, range_min_m, range_max_m, front_idx, front_cos, n_front, radius, state, params, v_c, w_c
+            ):
+                blocked = True
+                v = 0.0
+                if mode == MODE_FOLLOW:
+                    mode = MODE_STOP_TURN
+                    dv = stop_turn_dv(dv, side, params[P_STOP_TURN_W], axle)
+        if blocked:
+            # The brake: while the wheels the command meets still move, keep their
+            # difference at v = 0, which slows both alike at the acceleration limit.
+            left, right = drive_predict(state, params)
+            if left + right > 0.0:
+                dv = 0.5 * (right - left)
 
     v_left, v_right, w = wheel_speeds(v, dv, axle)
     v_lim, w_lim = limit_turn_rate(v, w, params[P_W_MAX])
@@ -662,8 +825,7 @@ def dvw_step(
         v = v_lim
         w = w_lim
         dv = 0.5 * w * axle
-    state[S_PREV_V] = v
-    state[S_PREV_DV] = dv
+    drive_record(state, params, v, w)
     out[O_V] = v
     out[O_W] = w
     out[O_DV] = dv
@@ -693,7 +855,11 @@ _KERNEL = (
     "pd_delta_v",
     "wheel_speeds",
     "stop_turn_dv",
-    "stop_brake_left",
+    "drive_wheels",
+    "drive_predict",
+    "drive_record",
+    "_pose_hits",
+    "swept_path_blocked",
     "limit_turn_rate",
     "dvw_step",
 )

@@ -49,16 +49,19 @@ PARAM_BOUNDS: dict[str, tuple[float, float]] = {
     "search_w_radps": (0.0, 20.0),
     "stop_turn_w_radps": (0.0, 20.0),
     "body_stop_lead_s": (0.0, 10.0),
+    "drive_delay_s": (0.0, 10.0),
+    "control_period_s": (0.0, 10.0),
 }
 #: The largest finite turn-rate limit, rad/s (``w_max_radps``; ``inf`` is no limit).
 MAX_W_MAX_RADPS = 100.0
-#: The most control steps a lost wall is held (and the stop brakes).
+#: The most control steps a lost wall is held.
 MAX_HOLD_STEPS = 100_000
 
 _DEFAULT_WALL_DEG = (0.0, -4.5, -6.0, -9.0, -18.0, -45.0, -60.0, -90.0)
 _DEFAULT_FRONT_DEG = (-18.0, 0.0, 18.0)
 _ANGLE_FIELDS = ("wall_beam_angles_rad", "front_beam_angles_rad")
-_STEP_FIELDS = ("hold_steps", "stop_brake_steps")
+_STEP_FIELDS = ("hold_steps",)
+_DRIVE_LIMITS = ("wheel_speed_max_mps", "wheel_accel_max_mps2")
 
 
 def _fail(field: str, message: str) -> ConfigError:
@@ -123,18 +126,23 @@ class DVWParams:
             and this is that extra time (the ``paper-robot`` profile sets it from its
             scan period, delay and wheel acceleration, docs/reproduction.md). The
             default 0 is the stop at ``r_safe_m`` alone, as in ``paper-sim``.
-        stop_brake_steps: control steps the stop brakes before its turn, an integer in
-            ``[0, MAX_HOLD_STEPS]`` (``dvw_core.stop_brake_left``, a safety addition):
-            when the stop fires on a moving robot, it holds ``v = 0`` on the last
-            command's wheel difference, which a drive with a wheel acceleration limit
-            follows at its full deceleration, for ``ceil(stop_brake_steps * v / v_max)``
-            steps (``v`` the last command's speed), then turns. The ``paper-robot``
-            profile sets the steps its wheels take to stand from ``v_max``; the default
-            0 turns at once, as in ``paper-sim``.
+        drive_delay_s, wheel_speed_max_mps, wheel_accel_max_mps2, control_period_s: the
+            drive model of the stop's brake and swept path (safety additions,
+            ``dvw_core.drive_record``): the time from a command to the motors acting on it,
+            seconds, >= 0 (whole control steps, rounded like the simulator's, at most
+            ``dvw_core.MAX_DRIVE_DELAY_STEPS``); each wheel's top speed, m/s, and largest
+            change of speed per second, m/s^2, both > 0 or ``inf`` (None) for none; and the
+            control step, seconds, > 0. With a finite acceleration limit the controller
+            replays its own recent commands through this model, brakes against the wheel
+            speeds it predicts (``v = 0`` on their difference, which slows both wheels
+            alike at the limit) before the stop turn, and stops when the path the body
+            sweeps while it would brake reaches a return (``dvw_core.swept_path_blocked``).
+            The ``paper-robot`` profile sets its drive's numbers; the defaults (no delay,
+            no limits) leave both off, as in ``paper-sim``, whose ideal drive stands
+            within a step on any command.
 
-    Every number also lies within its ``PARAM_BOUNDS`` range (``hold_steps`` and
-    ``stop_brake_steps`` at most ``MAX_HOLD_STEPS``), so every accepted set gives finite
-    commands.
+    Every number also lies within its ``PARAM_BOUNDS`` range (``hold_steps`` at most
+    ``MAX_HOLD_STEPS``), so every accepted set gives finite commands.
 
     Raises:
         ConfigError: naming the field, for a wrong type or a nonsensical value.
@@ -161,26 +169,33 @@ class DVWParams:
     stop_turn_w_radps: float = 0.5
     w_max_radps: float = math.inf
     body_stop_lead_s: float = 0.0
-    stop_brake_steps: int = 0
+    drive_delay_s: float = 0.0
+    wheel_speed_max_mps: float = math.inf
+    wheel_accel_max_mps2: float = math.inf
+    control_period_s: float = 0.1
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        if self.w_max_radps is None:
-            set_(self, "w_max_radps", math.inf)
-        set_(self, "w_max_radps", real_number(self.w_max_radps, "w_max_radps", allow_inf=True))
+        for name in ("w_max_radps", *_DRIVE_LIMITS):
+            if getattr(self, name) is None:
+                set_(self, name, math.inf)
+            set_(self, name, real_number(getattr(self, name), name, allow_inf=True))
         set_(self, "wall_beam_angles_rad", _angles("wall_beam_angles_rad", self.wall_beam_angles_rad, 2, math.pi, False))
         set_(self, "front_beam_angles_rad", _angles("front_beam_angles_rad", self.front_beam_angles_rad, 1, math.pi / 2, True))
         for f in dataclasses.fields(self):
-            if f.name in _ANGLE_FIELDS or f.name in ("side", *_STEP_FIELDS, "w_max_radps"):
+            if f.name in _ANGLE_FIELDS or f.name in ("side", *_STEP_FIELDS, "w_max_radps", *_DRIVE_LIMITS):
                 continue
             set_(self, f.name, real_number(getattr(self, f.name), f.name))
-        positive = ("fit_range_m", "front_clip_m", "r_safe_m", "v_max_mps", "axle_m", "w_max_radps")
+        positive = (
+            "fit_range_m", "front_clip_m", "r_safe_m", "v_max_mps", "axle_m", "w_max_radps", *_DRIVE_LIMITS,
+            "control_period_s",
+        )  # fmt: skip
         for name in positive:
             if not getattr(self, name) > 0.0:
                 raise _fail(name, f"must be > 0, got {getattr(self, name)}")
         non_negative = (
             "kp_theta", "kd_theta", "kp_d", "kd_d", "search_v_mps", "search_w_radps", "stop_turn_w_radps",
-            "body_stop_lead_s",
+            "body_stop_lead_s", "drive_delay_s",
         )  # fmt: skip
         for name in non_negative:
             if getattr(self, name) < 0.0:
@@ -202,6 +217,12 @@ class DVWParams:
             if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or not 0 <= steps <= MAX_HOLD_STEPS:
                 raise _fail(name, f"must be an integer in [0, {MAX_HOLD_STEPS}], got {short_repr(steps)}")
             set_(self, name, int(steps))
+        if self.drive_delay_steps > core.MAX_DRIVE_DELAY_STEPS:
+            raise _fail(
+                "drive_delay_s",
+                f"must be at most {core.MAX_DRIVE_DELAY_STEPS} control steps of {self.control_period_s:g} s, "
+                f"got {self.drive_delay_s:g} s",
+            )
 
     # ------------------------------------------------------------------ derived
     @property
@@ -229,6 +250,16 @@ class DVWParams:
         """How many beams eq. (3) averages: the first ``n_front_beams`` entries of
         ``BeamTables.front_idx`` (the body stop's beams follow them)."""
         return len(self.front_beam_angles_rad)
+
+    @property
+    def drive_delay_steps(self) -> int:
+        """``drive_delay_s`` in whole control steps, halves up (the simulator's rounding)."""
+        return int(math.floor(self.drive_delay_s / self.control_period_s + 0.5 + 1e-9))
+
+    @property
+    def wheel_step_change_mps(self) -> float:
+        """The largest change of a wheel's speed in one control step, m/s (``inf``: none)."""
+        return self.wheel_accel_max_mps2 * self.control_period_s
 
     def to_vector(self) -> npt.NDArray[np.float64]:
         """Shape ``(dvw_core.P_SIZE,)`` float64 packed parameters for ``dvw_step``
@@ -321,7 +352,9 @@ class BeamTables(NamedTuple):
     """Per-scan-metadata beam lookup for ``dvw_step`` (shapes ``(n_wall,)`` /
     ``(n_front,)``; index -1 = outside the field of view). ``front_idx`` / ``front_cos``
     hold eq. (3)'s beams (``DVWParams.n_front_beams`` of them), then every beam ahead of
-    the axle (``|angle| < 90 deg``) for the body stop (``dvw_core.body_blocked``)."""
+    the axle (``|angle| < 90 deg``) for the body stop (``dvw_core.body_blocked``).
+    ``front_cos`` has twice their length: the cosine of each front beam, then the sine of
+    each (``dvw_core.swept_path_blocked`` places the returns beside the path)."""
 
     wall_idx: npt.NDArray[np.int64]
     wall_cos: npt.NDArray[np.float64]
@@ -371,16 +404,18 @@ def beam_tables(params: DVWParams, scan: LaserScan) -> BeamTables:
         return idx, cos, sin
 
     wi, wc, ws = lookup(params.robot_wall_angles_rad)
-    fi, fc, _ = lookup(params.robot_front_angles_rad)
+    fi, fc, fs = lookup(params.robot_front_angles_rad)
     for i in range(scan.num_beams):
-        c = math.cos(_beam_angle(scan, i))
+        angle = _beam_angle(scan, i)
+        c = math.cos(angle)
         if c > _AHEAD_COS:
             fi.append(i)
             fc.append(c)
+            fs.append(math.sin(angle))
     return BeamTables(
         np.array(wi, dtype=np.int64),
         np.array(wc, dtype=np.float64),
         np.array(ws, dtype=np.float64),
         np.array(fi, dtype=np.int64),
-        np.array(fc, dtype=np.float64),
+        np.array(fc + fs, dtype=np.float64),
     )

@@ -36,11 +36,11 @@ __all__ = [
     "PROFILES",
     "Profile",
     "body_stop_lead_s",
+    "drive_model",
     "get_profile",
     "paper_robot",
     "paper_sim",
     "profile_names",
-    "stop_brake_steps",
     "with_lidar",
 ]
 
@@ -63,7 +63,7 @@ class Profile:
             ``(key, value)`` pairs with SI keys. The paper kept its gains between
             simulation and robot, so ``paper-sim`` sets none and ``paper-robot`` only the
             safety additions that depend on its timing and drive, ``body_stop_lead_s``
-            (:func:`body_stop_lead_s`) and ``stop_brake_steps`` (:func:`stop_brake_steps`).
+            (:func:`body_stop_lead_s`) and the drive model (:func:`drive_model`).
         w_max_radps: the robot's turn-rate limit every controller is built with, rad/s
             (DVW's ``w_max_radps``, the baselines' ``BaselineParams.w_max_radps``);
             ``inf`` for none (``paper-sim``: the paper's ideal drive).
@@ -179,16 +179,20 @@ def body_stop_lead_s(robot: RobotParams, scan_period_s: float, dt_s: float, v_ma
     return max(0.0, scan_period_s - dt_s) + robot.delay_s + braking_s
 
 
-def stop_brake_steps(robot: RobotParams, dt_s: float, v_max_mps: float) -> int:
-    """``DVWParams.stop_brake_steps`` for a drive and a control step: the steps its wheels,
-    at their acceleration limit ``a``, take to stand from ``v_max``, ``ceil(v_max / (a dt))``.
+def drive_model(robot: RobotParams, dt_s: float) -> tuple[tuple[str, float], ...]:
+    """The ``DVWParams`` drive model of a drive and a control step: its delay, wheel speed
+    and acceleration limits and the step, as ``(key, value)`` overrides.
 
-    ``body_stop_lead_s`` assumes that braking; a drive without a limit stands within a
-    step (``paper-sim``: 0, the stop turns at once).
+    The stop brakes against the wheel speeds the model predicts and checks the path the
+    body sweeps while it brakes (``dvw_core.swept_path_blocked``); an ideal drive (no
+    limits, ``paper-sim``) needs neither, and the parameters' defaults are that drive.
     """
-    if math.isinf(robot.wheel_accel_max_mps2):
-        return 0
-    return math.ceil(v_max_mps / (robot.wheel_accel_max_mps2 * dt_s) - 1e-9)
+    return (
+        ("drive_delay_s", float(robot.delay_s)),
+        ("wheel_speed_max_mps", float(robot.wheel_speed_max_mps)),
+        ("wheel_accel_max_mps2", float(robot.wheel_accel_max_mps2)),
+        ("control_period_s", float(dt_s)),
+    )
 
 
 def paper_sim() -> Profile:
@@ -235,7 +239,7 @@ def paper_robot() -> Profile:
         dt_s=dt_s,
         dvw_overrides=(
             ("body_stop_lead_s", body_stop_lead_s(robot, 1.0 / float(lidar.rate_hz), dt_s, v_max_mps)),
-            ("stop_brake_steps", stop_brake_steps(robot, dt_s, v_max_mps)),
+            *drive_model(robot, dt_s),
         ),
         w_max_radps=PAPER_ROBOT_W_MAX_RADPS,
     )
