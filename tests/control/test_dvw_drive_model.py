@@ -142,3 +142,10 @@ def test_a_bad_drive_model_names_its_field(field: str, bad: object) -> None:
     with pytest.raises(ConfigError) as err:
         DVWParams(**{field: bad})  # type: ignore[arg-type]
     assert err.value.field == field
+
+
+def test_a_delay_of_too_many_tiny_steps_names_the_delay() -> None:
+    with pytest.raises(ConfigError) as err:
+        DVWParams(drive_delay_s=1.0, control_period_s=1e-300)
+    assert err.value.field == "drive_delay_s"
+    assert DVWParams(drive_delay_s=1.0, control_period_s=0.1).drive_delay_steps == core.MAX_DRIVE_DELAY_STEPS

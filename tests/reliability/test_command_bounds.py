@@ -26,6 +26,7 @@ from wallfollow.control.baselines.fuzzy import FuzzyController, FuzzyParams
 from wallfollow.control.baselines.switching import SwitchingController, SwitchingParams
 from wallfollow.control.baselines.two_beam_pd import TwoBeamPDController, TwoBeamPDParams
 from wallfollow.control.dvw import DVWController
+from wallfollow.control.dvw_core import MAX_DRIVE_DELAY_STEPS
 from wallfollow.control.dvw_params import MAX_HOLD_STEPS, PARAM_BOUNDS, DVWParams
 from wallfollow.control.dvw_plus import DVWPlusController
 from wallfollow.errors import ConfigError
@@ -55,6 +56,12 @@ def dvw_params(draw: st.DrawFn) -> DVWParams:
         values[name] = draw(_in(math.nextafter(values["r_safe_m"], math.inf), high))
     values["hold_steps"] = draw(st.sampled_from((0, 1, 5, MAX_HOLD_STEPS)))
     values["side"] = draw(st.sampled_from(("right", "left")))
+    # the drive model: a step, a delay of whole steps, and limits or none
+    period = draw(_in(0.05, 1.0))
+    values["control_period_s"] = period
+    values["drive_delay_s"] = draw(st.integers(0, MAX_DRIVE_DELAY_STEPS)) * period
+    for name in ("wheel_speed_max_mps", "wheel_accel_max_mps2"):
+        values[name] = draw(st.one_of(st.just(math.inf), _in(1.0, 20.0)))
     return DVWParams(**values)
 
 

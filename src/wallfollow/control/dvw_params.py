@@ -27,7 +27,7 @@ from ..side import check_side, side_sign
 from ..yaml_safe import read_yaml
 from . import dvw_core as core
 
-__all__ = ["MAX_HOLD_STEPS", "MAX_W_MAX_RADPS", "PARAM_BOUNDS", "BeamTables", "DVWParams", "beam_tables"]
+__all__ = ["DRIVE_BOUNDS", "MAX_HOLD_STEPS", "MAX_W_MAX_RADPS", "PARAM_BOUNDS", "BeamTables", "DVWParams", "beam_tables"]
 
 #: The range of every number of ``DVWParams`` (on top of the signs and orderings its
 #: docstring gives). The bounds keep every product that reaches the yaw rate finite:
@@ -49,9 +49,10 @@ PARAM_BOUNDS: dict[str, tuple[float, float]] = {
     "search_w_radps": (0.0, 20.0),
     "stop_turn_w_radps": (0.0, 20.0),
     "body_stop_lead_s": (0.0, 10.0),
-    "drive_delay_s": (0.0, 10.0),
-    "control_period_s": (0.0, 10.0),
 }
+#: The ranges of the drive model's delay and step, checked with the delay's steps
+#: (``dvw_core.MAX_DRIVE_DELAY_STEPS``).
+DRIVE_BOUNDS: dict[str, tuple[float, float]] = {"drive_delay_s": (0.0, 10.0), "control_period_s": (0.0, 10.0)}
 #: The largest finite turn-rate limit, rad/s (``w_max_radps``; ``inf`` is no limit).
 MAX_W_MAX_RADPS = 100.0
 #: The most control steps a lost wall is held.
@@ -217,7 +218,9 @@ class DVWParams:
             if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or not 0 <= steps <= MAX_HOLD_STEPS:
                 raise _fail(name, f"must be an integer in [0, {MAX_HOLD_STEPS}], got {short_repr(steps)}")
             set_(self, name, int(steps))
-        if self.drive_delay_steps > core.MAX_DRIVE_DELAY_STEPS:
+        for name, (low, high) in DRIVE_BOUNDS.items():
+            in_range(getattr(self, name), name, low, high)
+        if self.drive_delay_s / self.control_period_s > core.MAX_DRIVE_DELAY_STEPS + 0.5:
             raise _fail(
                 "drive_delay_s",
                 f"must be at most {core.MAX_DRIVE_DELAY_STEPS} control steps of {self.control_period_s:g} s, "
