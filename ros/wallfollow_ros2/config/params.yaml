@@ -27,6 +27,10 @@
     stop_turn_w_radps: 0.5      # front stop: turn in place away from the wall at least this fast
     w_max_radps: .inf            # turn-rate limit, v scaled with w (same arc); .inf = none
     body_stop_lead_s: 0.0        # body stop also looks v * this ahead (the drive's latency); 0 = r_safe_m only
+    drive_delay_s: 0.0           # stop's drive model: actuation delay, s (0 with the two lines below = off)
+    wheel_speed_max_mps: .inf    # drive model: wheel speed limit, m/s
+    wheel_accel_max_mps2: .inf   # drive model: wheel acceleration limit, m/s^2
+    control_period_s: 0.1        # drive model: the period commands are sent at, s
 
     # --- the node ---
     # scan_timeout_s: 0.5       # s; unset (default): max(0.5 s, 2.5 measured scan periods)
