@@ -50,8 +50,9 @@ frame (so the beam directions are a fixed table, computed once per lidar by
 ``beam_directions``), loops over segments outside and beams inside, skips every segment
 or circle farther than ``range_max_m`` from the sensor, and for the rest tests only the
 beams inside the angular interval the obstacle subtends (beams are uniformly spaced, so
-that interval maps straight to a range of beam indices; it is padded by one beam and
-wraps around the -pi/+pi seam and the end of a full-circle scan). The inner loop is
+that interval maps straight to a range of beam indices; it is padded by just what
+covers the approximate angles and the hit tolerances, and wraps around the -pi/+pi seam
+and the end of a full-circle scan). The inner loop is
 branch-free, so LLVM vectorises it. ``cast_ranges_grid`` casts only the obstacles the
 world's grid lists within range (each once), which gives the same ranges bit for bit: the
 compiled episode casts that way, and ``Lidar`` does for a ``World`` of more than
@@ -124,7 +125,7 @@ MIN_LENGTH_M = 1e-12
 # r / (1 - this). It is far above twice the error of _fast_atan2.
 _SPAN_ALL_RAD = 1e-3
 # Bound on |_fast_atan2 - atan2| (the tests check it) and the padding of the beam
-# windows beyond one beam, well above it.
+# windows, well above it (and above the rounding of the beam table's angles, ~1e-15).
 _ATAN2_ERR_RAD = 2e-6
 _WINDOW_PAD_RAD = 1e-4
 # atan(a) ~ a * sum_k C_k a^(2k) on [0, 1]: a near-minimax fit (Lawson-weighted least
@@ -500,9 +501,10 @@ def _index_window(
     """The fractional beam-index window ``[k_lo, k_hi]`` of the CCW angular interval
     ``[start - pad, start + span + pad]`` (sensor frame), and ``2 pi / |increment|``
     (the shift of the same window one turn later). Beam ``k`` lies at offset
-    ``k * |increment|`` from beam 0 in the scan direction. Callers pad by one beam plus
+    ``k * |increment|`` from beam 0 in the scan direction. Callers pad by
     ``_WINDOW_PAD_RAD``, which covers the error of ``_fast_atan2``, plus the widening
-    by the hit tolerances."""
+    by the hit tolerances: every beam that can hit lies in the window
+    (``tests/sim/test_lidar_window.py`` checks it against a cast of every beam)."""
     if forward:
         off = start_rad - angle_min_rad
     else:
@@ -518,6 +520,24 @@ def _clamp_window(k_lo: float, k_hi: float, shift: float, n: int) -> tuple[int, 
     lo = max(0, int(math.ceil(k_lo + shift)))
     hi = min(n - 1, int(math.floor(k_hi + shift)))
     return lo, hi
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _window_runs(k_lo: float, k_hi: float, turn: float, n: int) -> tuple[int, int, int, int]:
+    """The beam indices of the window ``[k_lo, k_hi]`` (``_index_window``) as two runs
+    ``lo0..hi0`` and ``lo1..hi1`` (``lo > hi`` when empty): the window itself and the
+    part that runs past the seam of the scan, one turn later or earlier.
+
+    ``k_lo >= -pad`` and ``k_lo < turn``, and ``n <= turn`` up to rounding, so the window
+    one turn later reaches a beam only when ``k_lo < 0`` and one turn earlier only when
+    ``k_hi >= turn``: at most one of the two (a window is narrower than a turn)."""
+    lo0, hi0 = _clamp_window(k_lo, k_hi, 0.0, n)
+    lo1, hi1 = 0, -1
+    if k_lo < 0.0:
+        lo1, hi1 = _clamp_window(k_lo, k_hi, turn, n)
+    elif k_hi >= turn:
+        lo1, hi1 = _clamp_window(k_lo, k_hi, -turn, n)
+    return lo0, hi0, lo1, hi1
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -666,7 +686,7 @@ def _segment_window(
     start = phi_a if delta >= 0.0 else phi_b
     # A beam passing within EPS_T_M of the segment meets it: from nearby that
     # widens the interval by up to asin(eps / near) <= 2 eps / near.
-    pad = inc_abs + _WINDOW_PAD_RAD + 2.0 * EPS_T_M / math.sqrt(near2)
+    pad = _WINDOW_PAD_RAD + 2.0 * EPS_T_M / math.sqrt(near2)
     k_lo, k_hi, turn = _index_window(start, abs(delta), angle_min_rad, inc_abs, forward, pad)
     return _WINDOW, k_lo, k_hi, turn
 
@@ -706,7 +726,7 @@ def _circle_window(
         return _ALL_BEAMS, 0.0, 0.0, 0.0
     half = math.asin(ratio)
     centre = _fast_atan2(qy, qx)
-    pad = inc_abs + _WINDOW_PAD_RAD
+    pad = _WINDOW_PAD_RAD
     k_lo, k_hi, turn = _index_window(
         centre - half, 2.0 * half, angle_min_rad, inc_abs, forward, pad
     )
@@ -757,11 +777,12 @@ def cast_ranges_dirs(
         if kind == _ALL_BEAMS:
             _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
             continue
-        # The window may run past the seam of the scan: test it one turn on either side.
-        for m in range(-1, 2):
-            lo, hi = _clamp_window(k_lo, k_hi, m * turn, n)
-            if lo <= hi:
-                _segment_beams(ax, ay, bx, by, lo, hi, beam_cos, beam_sin, out)
+        # The window may run past the seam of the scan: then it is two runs of beams.
+        lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
+        if lo0 <= hi0:
+            _segment_beams(ax, ay, bx, by, lo0, hi0, beam_cos, beam_sin, out)
+        if lo1 <= hi1:
+            _segment_beams(ax, ay, bx, by, lo1, hi1, beam_cos, beam_sin, out)
     for j in range(circles.shape[0]):
         qx, qy, r = _circle_in_sensor_frame(circles, j, ox_m, oy_m, cy, sy)
         kind, k_lo, k_hi, turn = _circle_window(
@@ -777,10 +798,11 @@ def cast_ranges_dirs(
         if kind == _ALL_BEAMS:
             _circle_beams(qx, qy, r, 0, n - 1, beam_cos, beam_sin, out)
             continue
-        for m in range(-1, 2):
-            lo, hi = _clamp_window(k_lo, k_hi, m * turn, n)
-            if lo <= hi:
-                _circle_beams(qx, qy, r, lo, hi, beam_cos, beam_sin, out)
+        lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
+        if lo0 <= hi0:
+            _circle_beams(qx, qy, r, lo0, hi0, beam_cos, beam_sin, out)
+        if lo1 <= hi1:
+            _circle_beams(qx, qy, r, lo1, hi1, beam_cos, beam_sin, out)
     for k in range(n):
         if out[k] > range_max_m:
             out[k] = math.inf
@@ -864,10 +886,11 @@ def cast_ranges_grid(
                 if kind == _ALL_BEAMS:
                     _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
                     continue
-                for w in range(-1, 2):
-                    lo, hi = _clamp_window(k_lo, k_hi, w * turn, n)
-                    if lo <= hi:
-                        _segment_beams(ax, ay, bx, by, lo, hi, beam_cos, beam_sin, out)
+                lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
+                if lo0 <= hi0:
+                    _segment_beams(ax, ay, bx, by, lo0, hi0, beam_cos, beam_sin, out)
+                if lo1 <= hi1:
+                    _segment_beams(ax, ay, bx, by, lo1, hi1, beam_cos, beam_sin, out)
             else:
                 qx, qy, r = _circle_in_sensor_frame(circles, q - m, ox_m, oy_m, cy, sy)
                 kind, k_lo, k_hi, turn = _circle_window(
@@ -882,10 +905,11 @@ def cast_ranges_grid(
                 if kind == _ALL_BEAMS:
                     _circle_beams(qx, qy, r, 0, n - 1, beam_cos, beam_sin, out)
                     continue
-                for w in range(-1, 2):
-                    lo, hi = _clamp_window(k_lo, k_hi, w * turn, n)
-                    if lo <= hi:
-                        _circle_beams(qx, qy, r, lo, hi, beam_cos, beam_sin, out)
+                lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
+                if lo0 <= hi0:
+                    _circle_beams(qx, qy, r, lo0, hi0, beam_cos, beam_sin, out)
+                if lo1 <= hi1:
+                    _circle_beams(qx, qy, r, lo1, hi1, beam_cos, beam_sin, out)
     for k in range(n):
         if out[k] > range_max_m:
             out[k] = math.inf
