@@ -50,15 +50,15 @@ def every_beam(segments, circles, ox, oy, yaw, angle_min, inc, beam_cos, beam_si
     n = beam_cos.shape[0]
     out[:] = math.inf
     cy, sy = math.cos(yaw), math.sin(yaw)
-    inc_abs, forward = abs(inc), inc > 0.0
+    inv_inc, forward = 1.0 / abs(inc), inc > 0.0
     for j in range(segments.shape[0]):
         ax, ay, bx, by = _segment_in_sensor_frame(segments, j, ox, oy, cy, sy)
-        kind = _segment_window(ax, ay, bx, by, rmax * rmax, angle_min, inc_abs, forward)[0]
+        kind = _segment_window(ax, ay, bx, by, rmax * rmax, angle_min, inv_inc, forward)[0]
         if kind != _SKIP:
             _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
     for j in range(circles.shape[0]):
         qx, qy, r = _circle_in_sensor_frame(circles, j, ox, oy, cy, sy)
-        kind = _circle_window(qx, qy, r, rmax, angle_min, inc_abs, forward)[0]
+        kind = _circle_window(qx, qy, r, rmax, angle_min, inv_inc, forward)[0]
         if kind == _INSIDE:
             out[:] = 0.0
         elif kind != _SKIP:

@@ -109,6 +109,7 @@ NO_RETURN_CHOICES = ("inf", "range_max")
 TOO_CLOSE_CHOICES = ("-inf", "no_return")
 
 _TWO_PI = 2.0 * math.pi
+_INV_TWO_PI = 1.0 / _TWO_PI
 # Tolerances of the measure-zero cases (see the module docstring), public because the
 # numpy reference caster (``lidar_reference``) decides the same cases with the same
 # numbers. They are far below any physical scale and far above the rounding of world
@@ -128,6 +129,10 @@ _SPAN_ALL_RAD = 1e-3
 # windows, well above it (and above the rounding of the beam table's angles, ~1e-15).
 _ATAN2_ERR_RAD = 2e-6
 _WINDOW_PAD_RAD = 1e-4
+# From at least _NEAR_PAD_M away, the widening of a window by the EPS_T_M tolerance
+# (2 eps / near) is at most _NEAR_PAD_RAD.
+_NEAR_PAD_M = 1e-4
+_NEAR_PAD_RAD = 2.0 * EPS_T_M / _NEAR_PAD_M
 # atan(a) ~ a * sum_k C_k a^(2k) on [0, 1]: a near-minimax fit (Lawson-weighted least
 # squares), max error 1.7e-6 rad.
 _ATAN_C0 = 0.9999772220688752
@@ -494,13 +499,15 @@ def _index_window(
     start_rad: float,
     span_rad: float,
     angle_min_rad: float,
-    inc_abs: float,
+    inv_inc: float,
     forward: bool,
     pad_rad: float,
 ) -> tuple[float, float, float]:
     """The fractional beam-index window ``[k_lo, k_hi]`` of the CCW angular interval
     ``[start - pad, start + span + pad]`` (sensor frame), and ``2 pi / |increment|``
-    (the shift of the same window one turn later). Beam ``k`` lies at offset
+    (the shift of the same window one turn later); ``inv_inc`` is ``1 / |increment|``
+    (multiplications instead of divisions: their rounding, ~1e-13 beams, is far inside
+    the padding, and the window only picks beams, never a range). Beam ``k`` lies at offset
     ``k * |increment|`` from beam 0 in the scan direction. Callers pad by
     ``_WINDOW_PAD_RAD``, which covers the error of ``_fast_atan2``, plus the widening
     by the hit tolerances: every beam that can hit lies in the window
@@ -509,8 +516,8 @@ def _index_window(
         off = start_rad - angle_min_rad
     else:
         off = angle_min_rad - start_rad - span_rad
-    off -= _TWO_PI * math.floor(off / _TWO_PI)  # into [0, 2 pi); cheaper than fmod
-    return (off - pad_rad) / inc_abs, (off + span_rad + pad_rad) / inc_abs, _TWO_PI / inc_abs
+    off -= _TWO_PI * math.floor(off * _INV_TWO_PI)  # into [0, 2 pi]; cheaper than fmod
+    return (off - pad_rad) * inv_inc, (off + span_rad + pad_rad) * inv_inc, _TWO_PI * inv_inc
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -652,12 +659,18 @@ def _segment_window(
     by: float,
     rmax2: float,
     angle_min_rad: float,
-    inc_abs: float,
+    inv_inc: float,
     forward: bool,
 ) -> tuple[int, float, float, float]:
     """Which beams may meet the sensor-frame segment ``a-b``: ``(_SKIP, ...)`` for a
     point or a segment wholly beyond ``sqrt(rmax2)``, ``(_ALL_BEAMS, ...)`` when the
-    origin all but touches it, else ``(_WINDOW, k_lo, k_hi, turn)`` (``_index_window``)."""
+    origin all but touches it, else ``(_WINDOW, k_lo, k_hi, turn)`` (``_index_window``).
+
+    A segment seen within ``atan(1/2)`` of its midpoint ``m`` (the common case: a wall
+    piece not very close) gets the window ``angle(m) +- h``, where ``h = |m x a| /
+    min(m . a, m . b)`` is the tangent of the larger angle between ``m`` and an end point
+    (``|m x a| = |m x b|``), so at least that angle: one ``_fast_atan2`` instead of two.
+    Other segments get the interval between their end points' angles."""
     ex = bx - ax
     ey = by - ay
     len2 = ex * ex + ey * ey
@@ -672,22 +685,36 @@ def _segment_window(
     if near2 <= 16.0 * EPS_T_M * EPS_T_M:
         # The origin (all but) touches the segment: every beam may hit it (at 0).
         return _ALL_BEAMS, 0.0, 0.0, 0.0
-    phi_a = _fast_atan2(ay, ax)
-    phi_b = _fast_atan2(by, bx)
-    delta = phi_b - phi_a  # in (-2 pi, 2 pi): wrap into [-pi, pi]
-    if delta > math.pi:
-        delta -= _TWO_PI
-    elif delta < -math.pi:
-        delta += _TWO_PI
-    if abs(delta) > math.pi - _SPAN_ALL_RAD:
-        # The origin is all but on the segment: the sign of delta is not to be
-        # trusted, so test every beam.
-        return _ALL_BEAMS, 0.0, 0.0, 0.0
-    start = phi_a if delta >= 0.0 else phi_b
     # A beam passing within EPS_T_M of the segment meets it: from nearby that
-    # widens the interval by up to asin(eps / near) <= 2 eps / near.
-    pad = _WINDOW_PAD_RAD + 2.0 * EPS_T_M / math.sqrt(near2)
-    k_lo, k_hi, turn = _index_window(start, abs(delta), angle_min_rad, inc_abs, forward, pad)
+    # widens the interval by up to asin(eps / near) <= 2 eps / near, which is at most
+    # _NEAR_PAD_RAD from _NEAR_PAD_M away.
+    if near2 >= _NEAR_PAD_M * _NEAR_PAD_M:
+        pad = _WINDOW_PAD_RAD + _NEAR_PAD_RAD
+    else:
+        pad = _WINDOW_PAD_RAD + 2.0 * EPS_T_M / math.sqrt(near2)
+    mx = 0.5 * (ax + bx)
+    my = 0.5 * (ay + by)
+    cross = 0.5 * abs(mx * ey - my * ex)
+    dot = min(mx * ax + my * ay, mx * bx + my * by)
+    if dot > 0.0 and cross <= 0.5 * dot:
+        half = cross / dot
+        start = _fast_atan2(my, mx) - half
+        span = 2.0 * half
+    else:
+        phi_a = _fast_atan2(ay, ax)
+        phi_b = _fast_atan2(by, bx)
+        delta = phi_b - phi_a  # in (-2 pi, 2 pi): wrap into [-pi, pi]
+        if delta > math.pi:
+            delta -= _TWO_PI
+        elif delta < -math.pi:
+            delta += _TWO_PI
+        if abs(delta) > math.pi - _SPAN_ALL_RAD:
+            # The origin is all but on the segment: the sign of delta is not to be
+            # trusted, so test every beam.
+            return _ALL_BEAMS, 0.0, 0.0, 0.0
+        start = phi_a if delta >= 0.0 else phi_b
+        span = abs(delta)
+    k_lo, k_hi, turn = _index_window(start, span, angle_min_rad, inv_inc, forward, pad)
     return _WINDOW, k_lo, k_hi, turn
 
 
@@ -709,7 +736,7 @@ def _circle_window(
     r: float,
     range_max_m: float,
     angle_min_rad: float,
-    inc_abs: float,
+    inv_inc: float,
     forward: bool,
 ) -> tuple[int, float, float, float]:
     """Which beams may meet the circle of sensor-frame centre ``q`` and radius ``r``:
@@ -728,7 +755,7 @@ def _circle_window(
     centre = _fast_atan2(qy, qx)
     pad = _WINDOW_PAD_RAD
     k_lo, k_hi, turn = _index_window(
-        centre - half, 2.0 * half, angle_min_rad, inc_abs, forward, pad
+        centre - half, 2.0 * half, angle_min_rad, inv_inc, forward, pad
     )
     return _WINDOW, k_lo, k_hi, turn
 
@@ -764,13 +791,13 @@ def cast_ranges_dirs(
         out[k] = math.inf
     cy = math.cos(yaw_rad)
     sy = math.sin(yaw_rad)
-    inc_abs = abs(angle_increment_rad)
+    inv_inc = 1.0 / abs(angle_increment_rad)
     forward = angle_increment_rad > 0.0
     rmax2 = range_max_m * range_max_m
     for j in range(segments.shape[0]):
         ax, ay, bx, by = _segment_in_sensor_frame(segments, j, ox_m, oy_m, cy, sy)
         kind, k_lo, k_hi, turn = _segment_window(
-            ax, ay, bx, by, rmax2, angle_min_rad, inc_abs, forward
+            ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward
         )
         if kind == _SKIP:
             continue
@@ -786,7 +813,7 @@ def cast_ranges_dirs(
     for j in range(circles.shape[0]):
         qx, qy, r = _circle_in_sensor_frame(circles, j, ox_m, oy_m, cy, sy)
         kind, k_lo, k_hi, turn = _circle_window(
-            qx, qy, r, range_max_m, angle_min_rad, inc_abs, forward
+            qx, qy, r, range_max_m, angle_min_rad, inv_inc, forward
         )
         if kind == _SKIP:
             continue
@@ -849,7 +876,7 @@ def cast_ranges_grid(
         out[k] = math.inf
     cy = math.cos(yaw_rad)
     sy = math.sin(yaw_rad)
-    inc_abs = abs(angle_increment_rad)
+    inv_inc = 1.0 / abs(angle_increment_rad)
     forward = angle_increment_rad > 0.0
     rmax2 = range_max_m * range_max_m
     m = segments.shape[0]
@@ -879,7 +906,7 @@ def cast_ranges_grid(
             if q < m:
                 ax, ay, bx, by = _segment_in_sensor_frame(segments, q, ox_m, oy_m, cy, sy)
                 kind, k_lo, k_hi, turn = _segment_window(
-                    ax, ay, bx, by, rmax2, angle_min_rad, inc_abs, forward
+                    ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward
                 )
                 if kind == _SKIP:
                     continue
@@ -894,7 +921,7 @@ def cast_ranges_grid(
             else:
                 qx, qy, r = _circle_in_sensor_frame(circles, q - m, ox_m, oy_m, cy, sy)
                 kind, k_lo, k_hi, turn = _circle_window(
-                    qx, qy, r, range_max_m, angle_min_rad, inc_abs, forward
+                    qx, qy, r, range_max_m, angle_min_rad, inv_inc, forward
                 )
                 if kind == _SKIP:
                     continue
