@@ -101,6 +101,7 @@ __all__ = [
     "scan_ranges",
     "scan_ranges_drawn",
     "scan_ranges_many",
+    "scan_ranges_packed",
     "sensor_origin",
     "world_arrays",
 ]
@@ -1210,8 +1211,8 @@ def scan_ranges_drawn(
     ``uniforms`` as for ``finish_ranges_drawn``): the robot pose -> sensor pose -> true
     ranges -> reported ranges, into the ``(n,)`` ``out``; ``grid`` as for ``scan_ranges``.
 
-    It is ``Lidar.scan``'s one compiled call: few arguments, and no ``Generator`` for
-    numba to check on every call.
+    ``Lidar.scan`` calls it through ``scan_ranges_packed``: no ``Generator`` for numba
+    to check on every call.
     """
     ox, oy, oyaw = sensor_origin(
         x_m, y_m, yaw_rad, settings[S_MOUNT_X], settings[S_MOUNT_Y], settings[S_MOUNT_YAW]
@@ -1232,6 +1233,41 @@ def scan_ranges_drawn(
         uniforms,
         out,
     )
+
+
+@njit(cache=True, error_model="numpy")
+def scan_ranges_packed(
+    world_flat: npt.NDArray[np.float64],
+    x_m: float,
+    y_m: float,
+    yaw_rad: float,
+    table: npt.NDArray[np.float64],
+    draws: npt.NDArray[np.float64],
+    out: npt.NDArray[np.float64],
+    grid: SegmentGrid | None = None,
+) -> None:
+    """``scan_ranges_drawn`` with its arrays packed into three, ``Lidar.scan``'s one
+    compiled call: numba's dispatcher types and unboxes every argument on every call,
+    so fewer arguments are a cheaper call.
+
+    ``world_flat`` is ``M, K``, the ``(M, 4)`` segments and the ``(K, 3)`` circles,
+    flattened (``Lidar`` builds it once per world); ``table`` the ``settings`` followed
+    by the ``(n,)`` beam cosines and sines; ``draws`` the scan's ``n`` standard normals
+    (when ``noise_sigma_m > 0``) followed by its ``n`` uniforms (when ``dropout_prob >
+    0``); ``out`` and ``grid`` as for ``scan_ranges_drawn``.
+    """
+    m = int(world_flat[0])
+    k = int(world_flat[1])
+    segments = world_flat[2 : 2 + 4 * m].reshape((m, 4))
+    circles = world_flat[2 + 4 * m : 2 + 4 * m + 3 * k].reshape((k, 3))
+    n = out.shape[0]
+    num = len(SETTINGS_FIELDS)
+    settings = table[:num]
+    used = n if settings[S_NOISE] > 0.0 else 0
+    scan_ranges_drawn(
+        segments, circles, x_m, y_m, yaw_rad, settings, table[num : num + n],
+        table[num + n : num + 2 * n], draws[:used], draws[used:], out, grid,
+    )  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy")
@@ -1323,6 +1359,15 @@ def world_arrays(world: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.fl
     return seg, circ
 
 
+def _flat_world(
+    segments: npt.NDArray[np.float64], circles: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]:
+    """The ``world_flat`` of ``scan_ranges_packed``: ``M, K``, then the segments and the
+    circles flattened."""
+    head = np.array([segments.shape[0], circles.shape[0]], dtype=np.float64)
+    return np.concatenate((head, segments.ravel(), circles.ravel()))
+
+
 def _readonly_view(a: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     view = a.view()
     view.flags.writeable = False
@@ -1333,6 +1378,16 @@ def _pose_xyz(pose: Any) -> tuple[float, float, float]:
     """``as_pose(pose)`` as three floats, without building a ``Pose`` for the common
     forms (a tuple, a ``Pose``, a list or a NumPy row), which ``Lidar.scan`` gets on
     every call; anything else, and any bad value, goes through ``as_pose``."""
+    if type(pose) is tuple and len(pose) == 3:
+        x, y, yaw = pose
+        # ``v - v`` is 0 for a finite float and NaN for inf or NaN.
+        if (
+            type(x) is float
+            and type(y) is float
+            and type(yaw) is float
+            and (x - x) + (y - y) + (yaw - yaw) == 0.0
+        ):
+            return x, y, yaw
     if type(pose) in (tuple, Pose, list, np.ndarray) and len(pose) == 3:
         try:
             x, y, yaw = float(pose[0]), float(pose[1]), float(pose[2])
@@ -1389,12 +1444,14 @@ class Lidar:
         self._beam_cos = beam_cos
         self._beam_sin = beam_sin
         self._settings = params.settings_vector()
+        self._table = np.concatenate((self._settings, beam_cos, beam_sin))
         self._noise = params.noise_sigma_m > 0.0
         self._dropout = params.dropout_prob > 0.0
         self._noisy = self._noise or self._dropout
         self._views = tuple(_readonly_view(a) for a in (beam_cos, beam_sin, self._settings))
-        # The last World scanned, writeable copies of its (read-only) arrays, its grid.
-        self._world_copy: tuple[Any, ...] = (None, None, None, None, None)
+        # The last World scanned, writeable copies of its (read-only) arrays, its grid,
+        # and its arrays packed for ``scan_ranges_packed``.
+        self._world_copy: tuple[Any, ...] = (None, None, None, None, None, None)
         # Every scan of this lidar shares its metadata, checked once here by LaserScan;
         # ``scan`` copies these fields instead of checking them again on every call.
         self._scan_fields = dict(
@@ -1443,7 +1500,7 @@ class Lidar:
         grid = None
         if seg.shape[0] + circ.shape[0] > CULL_MIN_ITEMS and grid_cells(world.grid) > 1:
             grid = world.grid
-        last = (seg, circ, seg.copy(), circ.copy(), grid)
+        last = (seg, circ, seg.copy(), circ.copy(), grid, _flat_world(seg, circ))
         self._world_copy = last  # one assignment: a thread sees the old one or the new
         return last[2], last[3], last[4]
 
@@ -1505,30 +1562,28 @@ class Lidar:
         x, y, yaw = _pose_xyz(pose)
         last = self._world_copy
         if type(world) is World and world.segments is last[0] and world.circles is last[1]:
-            seg, circ, grid = last[2], last[3], last[4]  # the World scanned last, as is common
+            flat, grid = last[5], last[4]  # the World scanned last, as is common
         else:
             seg, circ, grid = self._world_arrays(world)
+            last = self._world_copy
+            flat = last[5] if last[2] is seg else _flat_world(seg, circ)
         n = self._params.num_beams
-        normals = uniforms = _NO_DRAWS
+        draws = _NO_DRAWS
         if self._noisy:
             self._check_rng(rng)
             # numpy draws the variates (the stream numba's Generator reproduces on the
             # compiled path), so the compiled call takes plain arrays.
-            if self._noise:
-                normals = rng.standard_normal(n)  # type: ignore[union-attr]
-            if self._dropout:
-                uniforms = rng.random(n)  # type: ignore[union-attr]
+            if self._noise and self._dropout:
+                draws = np.concatenate((rng.standard_normal(n), rng.random(n)))  # type: ignore[union-attr]
+            elif self._noise:
+                draws = rng.standard_normal(n)  # type: ignore[union-attr]
+            else:
+                draws = rng.random(n)  # type: ignore[union-attr]
         out = np.empty(n)
         if grid is None:
-            scan_ranges_drawn(
-                seg, circ, x, y, yaw, self._settings, self._beam_cos, self._beam_sin,
-                normals, uniforms, out,
-            )  # fmt: skip
+            scan_ranges_packed(flat, x, y, yaw, self._table, draws, out)
         else:
-            scan_ranges_drawn(
-                seg, circ, x, y, yaw, self._settings, self._beam_cos, self._beam_sin,
-                normals, uniforms, out, grid,
-            )  # fmt: skip
+            scan_ranges_packed(flat, x, y, yaw, self._table, draws, out, grid)
         if stamp_s is not None:
             if isinstance(stamp_s, float) and math.isfinite(stamp_s):
                 stamp_s = float(stamp_s)
