@@ -5,8 +5,9 @@ target: the kernel at half the limit or better, on the room and on a map).
 Run: ``.venv/bin/python benchmarks/bench_lidar_limit.py [--poses 2000] [--repeats 7]``
 
 The limit is a micro-kernel. Before timing, every scan's candidates are worked out (the
-segments within range of the sensor, each with the beam-index window it subtends,
-padded by one beam as the kernel pads it, split at the seam of the scan) and stored as
+segments within range of the sensor, each with the beam-index window of the exact
+angular interval it subtends, padded by the kernel's 1e-4 rad, split at the seam of the
+scan) and stored as
 flat arrays in the sensor frame. The timed loop then does only what is left of a scan
 once those are known: reset the ``n`` ranges, run the branch-free intersection of each
 candidate segment with each beam of its window (the same arithmetic and tolerances as
@@ -16,9 +17,11 @@ candidate segment with each beam of its window (the same arithmetic and toleranc
 spatial index can shrink but not the intersections themselves. Its working set (a few
 kB per scan) stays in L1/L2, so the bound is arithmetic, not memory bandwidth.
 
-Two limits are timed: ``limit`` replays the kernel's windows (padded by one beam), and
-``tight`` the same candidates with only the 1e-4 rad of ``PAD_RAD`` around their exact
-angular intervals (both are checked to give the kernel's ranges). The
+Two limits are timed: ``limit`` with those windows (the kernel's own are at least as
+wide: a wall piece's window is its midpoint's angle +- the tangent of its larger half
+angle), and ``padded`` the same candidates with windows one beam wider on either side,
+as a kernel that pads by a beam tests them (both are checked to give the kernel's
+ranges). The
 limit loop still pays a loop start per candidate, which on a map of short segments (a
 few beams each) is most of its time, so ``ns/test`` there is not the arithmetic's
 throughput: the limit bounds this algorithm, not the hardware's peak.
@@ -60,7 +63,7 @@ from wallfollow.sim.spatial_index import grid_cells
 
 TARGET_FRACTION = 0.5
 PAPER = LidarParams()
-PAD_RAD = 1e-4  # the kernel's padding beyond one beam
+PAD_RAD = 1e-4  # the kernel's padding of a window
 
 
 @njit(cache=True)
@@ -68,7 +71,7 @@ def candidates(segments, origins, angle_min, inc, n, rmax, pad_beams):  # type: 
     """Per scan, the segments in range with their beam windows: ``(K, 4)`` sensor-frame
     end points, ``(K, 2)`` inclusive beam windows and ``(P + 1,)`` offsets. A window is
     the segment's exact angular interval (``math.atan2``) padded by ``pad_beams`` beams
-    and ``PAD_RAD``: 1 is the kernel's padding, 0 only the tolerance's."""
+    and ``PAD_RAD``: 0 is the kernel's padding, 1 a beam more on either side."""
     seg_out = np.empty((origins.shape[0] * segments.shape[0] * 2 + 1, 4))
     win_out = np.empty((seg_out.shape[0], 2), dtype=np.int64)
     offsets = np.zeros(origins.shape[0] + 1, dtype=np.int64)
@@ -166,7 +169,7 @@ def interleaved_s(runs: dict, rounds: int, sample_s: float) -> dict:  # type: ig
 
 def measure(world, poses: np.ndarray, lidar: Lidar, rounds: int, sample_s: float) -> dict:  # type: ignore[no-untyped-def, type-arg]
     """Candidates and beam tests per scan, and the per-round CPU seconds of the kernels
-    and of the limit with the kernel's windows and with tight ones, over ``poses``."""
+    and of the limit with the kernel's windows and with windows a beam wider, over ``poses``."""
     q = PAPER
     bc, bs = np.array(lidar.beam_cos), np.array(lidar.beam_sin)
     seg = np.array(world.segments)
@@ -176,7 +179,7 @@ def measure(world, poses: np.ndarray, lidar: Lidar, rounds: int, sample_s: float
     layout = (q.angle_min_rad, q.angle_increment_rad)
     cast_ranges_batch(seg, circ, poses, *layout, bc, bs, q.range_max_m, ref)
     cands = {}
-    for tag, pad_beams in (("limit", 1.0), ("tight", 0.0)):
+    for tag, pad_beams in (("limit", 0.0), ("padded", 1.0)):
         cand, win, offsets = candidates(seg, poses, *layout, q.num_beams, q.range_max_m, pad_beams)
         limit_kernel(cand, win, offsets, bc, bs, q.range_max_m, out)
         # The micro-kernel does the kernel's intersections: the same ranges.
@@ -187,7 +190,7 @@ def measure(world, poses: np.ndarray, lidar: Lidar, rounds: int, sample_s: float
     runs = {
         "kernel": lambda: cast_ranges_batch(seg, circ, poses, *layout, bc, bs, q.range_max_m, ref),
         "limit": lambda: limit_kernel(*cands["limit"], bc, bs, q.range_max_m, out),
-        "tight": lambda: limit_kernel(*cands["tight"], bc, bs, q.range_max_m, out),
+        "padded": lambda: limit_kernel(*cands["padded"], bc, bs, q.range_max_m, out),
     }
     # The grid Lidar casts with: the world's, for more than CULL_MIN_ITEMS obstacles.
     if seg.shape[0] + circ.shape[0] > CULL_MIN_ITEMS and grid_cells(world.grid) > 1:
@@ -202,7 +205,7 @@ def measure(world, poses: np.ndarray, lidar: Lidar, rounds: int, sample_s: float
     return {
         "cand": cand.shape[0],
         "tests": int((win[:, 1] - win[:, 0] + 1).sum()),
-        "tight_tests": int((cands["tight"][1][:, 1] - cands["tight"][1][:, 0] + 1).sum()),
+        "padded_tests": int((cands["padded"][1][:, 1] - cands["padded"][1][:, 0] + 1).sum()),
         "samples": samples,
     }
 
@@ -217,9 +220,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"bench_lidar_limit: {q.num_beams} beams, range_max {q.range_max_m:g} m, {args.poses} poses, "
           f"medians of {args.repeats} interleaved rounds of CPU time; {os.cpu_count()} CPUs, "
           f"load {os.getloadavg()[0]:.1f}")  # fmt: skip
-    head = (f"{'world':<9} {'seg':>5} {'cand/scan':>9} {'tests/scan':>10} {'tight':>6} "
-            f"{'kernel us':>9} {'grid us':>8} {'limit us':>8} {'tight us':>8} {'ns/test':>7} "
-            f"{'limit/kernel':>12} {'tight/kernel':>12}")  # fmt: skip
+    head = (f"{'world':<9} {'seg':>5} {'cand/scan':>9} {'tests/scan':>10} {'padded':>6} "
+            f"{'kernel us':>9} {'grid us':>8} {'limit us':>8} {'padded us':>9} {'ns/test':>7} "
+            f"{'limit/kernel':>12} {'padded/kernel':>13}")  # fmt: skip
     print(head)
     print("-" * len(head))
     ok = True
@@ -235,13 +238,13 @@ def main(argv: list[str] | None = None) -> int:
             return statistics.median(s[name]) / p * 1e6
 
         frac = statistics.median(a / b for a, b in zip(s["limit"], best, strict=True))
-        tight = statistics.median(a / b for a, b in zip(s["tight"], best, strict=True))
+        padded = statistics.median(a / b for a, b in zip(s["padded"], best, strict=True))
         ok &= frac >= TARGET_FRACTION
         grid_us = f"{med('grid'):8.2f}" if "grid" in s else f"{'-':>8}"
         print(f"{world.name:<9} {world.num_segments:>5} {m['cand'] / p:9.1f} {m['tests'] / p:10.0f} "
-              f"{m['tight_tests'] / p:6.0f} {med('kernel'):9.2f} {grid_us} {med('limit'):8.2f} "
-              f"{med('tight'):8.2f} {med('limit') * p * 1e3 / m['tests']:7.2f} {frac:12.0%} "
-              f"{tight:12.0%}")  # fmt: skip
+              f"{m['padded_tests'] / p:6.0f} {med('kernel'):9.2f} {grid_us} {med('limit'):8.2f} "
+              f"{med('padded'):9.2f} {med('limit') * p * 1e3 / m['tests']:7.2f} {frac:12.0%} "
+              f"{padded:13.0%}")  # fmt: skip
     print(f"target: the kernel at >= {TARGET_FRACTION:.0%} of the limit on both worlds "
           f"(limit / the faster of kernel and grid): {'met' if ok else 'NOT met'}")  # fmt: skip
     return 0 if ok else 1
