@@ -21,6 +21,7 @@ from wallfollow.sim.lidar import (
     finish_ranges_noisy,
     scan_ranges_drawn,
     scan_ranges_many,
+    scan_ranges_packed,
 )
 from wallfollow.sim.pose import Pose
 from wallfollow.sim.world import World
@@ -136,6 +137,31 @@ def test_compiled_batch_entry_points_agree_with_the_lidar() -> None:
         lidar.beam_sin, normals[2], np.empty(0), one,
     )  # fmt: skip
     np.testing.assert_array_equal(one, out[2])
+
+
+@pytest.mark.parametrize(("noise", "dropout"), [(0.0, 0.0), (0.02, 0.0), (0.0, 0.1), (0.02, 0.1)])
+def test_packed_scan_is_the_drawn_scan(noise: float, dropout: float) -> None:
+    world = _random_world(11, segments=150)
+    p = LidarParams(num_beams=50, angle_increment_rad=0.1, mount_x_m=0.1, noise_sigma_m=noise,
+                    dropout_prob=dropout)  # fmt: skip
+    lidar = Lidar(p)
+    rng = np.random.default_rng(12)
+    normals = rng.standard_normal(50) if noise else np.empty(0)
+    uniforms = rng.random(50) if dropout else np.empty(0)
+    head = [world.num_segments, world.circles.shape[0]]
+    flat = np.concatenate((head, world.segments.ravel(), world.circles.ravel()))
+    table = np.concatenate((lidar.settings, lidar.beam_cos, lidar.beam_sin))
+    draws = np.concatenate((normals, uniforms))
+    for grid in (None, world.grid):
+        want, got = np.empty(50), np.full(50, 7.0)
+        drawn_args = (world.segments, world.circles, 0.3, -0.2, 1.1, lidar.settings)
+        scan_ranges_drawn(
+            *drawn_args, lidar.beam_cos, lidar.beam_sin, normals, uniforms, want, grid
+        )
+        scan_ranges_packed(flat, 0.3, -0.2, 1.1, table, draws, got, grid)
+        np.testing.assert_array_equal(got, want)
+    scan = lidar.scan(world, (0.3, -0.2, 1.1), np.random.default_rng(12))
+    np.testing.assert_array_equal(scan.ranges_m, want)
 
 
 def test_scan_many_inputs() -> None:
