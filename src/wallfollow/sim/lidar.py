@@ -1559,7 +1559,18 @@ class Lidar:
         Raises:
             ValueError: for a noisy lidar without ``rng``, a bad pose or a bad world.
         """
-        x, y, yaw = _pose_xyz(pose)
+        # ``_pose_xyz``'s first case, inline: the pose form of the simulation loop.
+        if type(pose) is tuple and len(pose) == 3:
+            x, y, yaw = pose
+            if not (
+                type(x) is float
+                and type(y) is float
+                and type(yaw) is float
+                and (x - x) + (y - y) + (yaw - yaw) == 0.0
+            ):
+                x, y, yaw = _pose_xyz(pose)
+        else:
+            x, y, yaw = _pose_xyz(pose)
         last = self._world_copy
         if type(world) is World and world.segments is last[0] and world.circles is last[1]:
             flat, grid = last[5], last[4]  # the World scanned last, as is common
@@ -1584,12 +1595,9 @@ class Lidar:
             scan_ranges_packed(flat, x, y, yaw, self._table, draws, out)
         else:
             scan_ranges_packed(flat, x, y, yaw, self._table, draws, out, grid)
-        if stamp_s is not None:
-            if isinstance(stamp_s, float) and math.isfinite(stamp_s):
-                stamp_s = float(stamp_s)
-            else:
-                # Another type or a bad value: LaserScan converts it or says what is wrong.
-                return self._checked_scan(out, stamp_s)
+        if stamp_s is not None and not (type(stamp_s) is float and stamp_s - stamp_s == 0.0):
+            # Another type or a bad value: LaserScan converts it or says what is wrong.
+            return self._checked_scan(out, stamp_s)
         out.setflags(write=False)  # a third of the cost of ``out.flags.writeable = False``
         scan = object.__new__(LaserScan)
         fields_ = vars(scan)
