@@ -9,9 +9,17 @@ import pickle
 
 import pytest
 
+from wallfollow.control.dvw import DVWParams
 from wallfollow.errors import ConfigError
 from wallfollow.runs.metrics import json_safe
-from wallfollow.runs.profiles import PROFILES, Profile, body_stop_lead_s, get_profile, profile_names
+from wallfollow.runs.profiles import (
+    PROFILES,
+    Profile,
+    body_stop_lead_s,
+    drive_model,
+    get_profile,
+    profile_names,
+)
 
 
 def test_names_and_descriptions_listed_without_building():
@@ -145,3 +153,18 @@ def test_the_body_stop_lead_covers_the_paper_robots_latency_and_braking():
     assert lead == pytest.approx((1.0 / 5.5 - 0.1) + 0.2 + 0.6 / (2.0 * 1.0))
     assert body_stop_lead_s(sim.robot, sim.scan_period_s, sim.dt_s, sim.v_max_mps) == 0.0
     assert robot.dvw_params("right", {"body_stop_lead_s": 0.0}).body_stop_lead_s == 0.0  # a user may turn it off
+
+
+def test_the_paper_robots_drive_model_is_its_drive():
+    sim, robot = get_profile("paper-sim"), get_profile("paper-robot")
+    defaults = DVWParams()
+    for key in ("drive_delay_s", "wheel_speed_max_mps", "wheel_accel_max_mps2", "control_period_s"):
+        assert getattr(sim.dvw_params("right"), key) == getattr(defaults, key)  # an ideal drive: no model
+    p = robot.dvw_params("right")
+    assert (p.drive_delay_s, p.wheel_speed_max_mps, p.wheel_accel_max_mps2, p.control_period_s) == (0.2, 0.8, 1.0, 0.1)
+    assert p.drive_delay_steps == robot.robot.delay_steps(robot.dt_s) == 2
+    assert dict(drive_model(robot.robot, robot.dt_s)) == {
+        "drive_delay_s": 0.2, "wheel_speed_max_mps": 0.8, "wheel_accel_max_mps2": 1.0, "control_period_s": 0.1,
+    }  # fmt: skip
+    off = robot.dvw_params("right", {"wheel_accel_max_mps2": None})  # a user may turn it off
+    assert math.isinf(off.wheel_step_change_mps)

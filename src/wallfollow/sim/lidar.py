@@ -50,8 +50,9 @@ frame (so the beam directions are a fixed table, computed once per lidar by
 ``beam_directions``), loops over segments outside and beams inside, skips every segment
 or circle farther than ``range_max_m`` from the sensor, and for the rest tests only the
 beams inside the angular interval the obstacle subtends (beams are uniformly spaced, so
-that interval maps straight to a range of beam indices; it is padded by one beam and
-wraps around the -pi/+pi seam and the end of a full-circle scan). The inner loop is
+that interval maps straight to a range of beam indices; it is padded by just what
+covers the approximate angles and the hit tolerances, and wraps around the -pi/+pi seam
+and the end of a full-circle scan). The inner loop is
 branch-free, so LLVM vectorises it. ``cast_ranges_grid`` casts only the obstacles the
 world's grid lists within range (each once), which gives the same ranges bit for bit: the
 compiled episode casts that way, and ``Lidar`` does for a ``World`` of more than
@@ -100,6 +101,7 @@ __all__ = [
     "scan_ranges",
     "scan_ranges_drawn",
     "scan_ranges_many",
+    "scan_ranges_packed",
     "sensor_origin",
     "world_arrays",
 ]
@@ -108,6 +110,7 @@ NO_RETURN_CHOICES = ("inf", "range_max")
 TOO_CLOSE_CHOICES = ("-inf", "no_return")
 
 _TWO_PI = 2.0 * math.pi
+_INV_TWO_PI = 1.0 / _TWO_PI
 # Tolerances of the measure-zero cases (see the module docstring), public because the
 # numpy reference caster (``lidar_reference``) decides the same cases with the same
 # numbers. They are far below any physical scale and far above the rounding of world
@@ -124,9 +127,13 @@ MIN_LENGTH_M = 1e-12
 # r / (1 - this). It is far above twice the error of _fast_atan2.
 _SPAN_ALL_RAD = 1e-3
 # Bound on |_fast_atan2 - atan2| (the tests check it) and the padding of the beam
-# windows beyond one beam, well above it.
+# windows, well above it (and above the rounding of the beam table's angles, ~1e-15).
 _ATAN2_ERR_RAD = 2e-6
 _WINDOW_PAD_RAD = 1e-4
+# From at least _NEAR_PAD_M away, the widening of a window by the EPS_T_M tolerance
+# (2 eps / near) is at most _NEAR_PAD_RAD.
+_NEAR_PAD_M = 1e-4
+_NEAR_PAD_RAD = 2.0 * EPS_T_M / _NEAR_PAD_M
 # atan(a) ~ a * sum_k C_k a^(2k) on [0, 1]: a near-minimax fit (Lawson-weighted least
 # squares), max error 1.7e-6 rad.
 _ATAN_C0 = 0.9999772220688752
@@ -493,22 +500,25 @@ def _index_window(
     start_rad: float,
     span_rad: float,
     angle_min_rad: float,
-    inc_abs: float,
+    inv_inc: float,
     forward: bool,
     pad_rad: float,
 ) -> tuple[float, float, float]:
     """The fractional beam-index window ``[k_lo, k_hi]`` of the CCW angular interval
     ``[start - pad, start + span + pad]`` (sensor frame), and ``2 pi / |increment|``
-    (the shift of the same window one turn later). Beam ``k`` lies at offset
-    ``k * |increment|`` from beam 0 in the scan direction. Callers pad by one beam plus
+    (the shift of the same window one turn later); ``inv_inc`` is ``1 / |increment|``
+    (multiplications instead of divisions: their rounding, ~1e-13 beams, is far inside
+    the padding, and the window only picks beams, never a range). Beam ``k`` lies at offset
+    ``k * |increment|`` from beam 0 in the scan direction. Callers pad by
     ``_WINDOW_PAD_RAD``, which covers the error of ``_fast_atan2``, plus the widening
-    by the hit tolerances."""
+    by the hit tolerances: every beam that can hit lies in the window
+    (``tests/sim/test_lidar_window.py`` checks it against a cast of every beam)."""
     if forward:
         off = start_rad - angle_min_rad
     else:
         off = angle_min_rad - start_rad - span_rad
-    off -= _TWO_PI * math.floor(off / _TWO_PI)  # into [0, 2 pi); cheaper than fmod
-    return (off - pad_rad) / inc_abs, (off + span_rad + pad_rad) / inc_abs, _TWO_PI / inc_abs
+    off -= _TWO_PI * math.floor(off * _INV_TWO_PI)  # into [0, 2 pi]; cheaper than fmod
+    return (off - pad_rad) * inv_inc, (off + span_rad + pad_rad) * inv_inc, _TWO_PI * inv_inc
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -518,6 +528,24 @@ def _clamp_window(k_lo: float, k_hi: float, shift: float, n: int) -> tuple[int, 
     lo = max(0, int(math.ceil(k_lo + shift)))
     hi = min(n - 1, int(math.floor(k_hi + shift)))
     return lo, hi
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _window_runs(k_lo: float, k_hi: float, turn: float, n: int) -> tuple[int, int, int, int]:
+    """The beam indices of the window ``[k_lo, k_hi]`` (``_index_window``) as two runs
+    ``lo0..hi0`` and ``lo1..hi1`` (``lo > hi`` when empty): the window itself and the
+    part that runs past the seam of the scan, one turn later or earlier.
+
+    ``k_lo >= -pad`` and ``k_lo < turn``, and ``n <= turn`` up to rounding, so the window
+    one turn later reaches a beam only when ``k_lo < 0`` and one turn earlier only when
+    ``k_hi >= turn``: at most one of the two (a window is narrower than a turn)."""
+    lo0, hi0 = _clamp_window(k_lo, k_hi, 0.0, n)
+    lo1, hi1 = 0, -1
+    if k_lo < 0.0:
+        lo1, hi1 = _clamp_window(k_lo, k_hi, turn, n)
+    elif k_hi >= turn:
+        lo1, hi1 = _clamp_window(k_lo, k_hi, -turn, n)
+    return lo0, hi0, lo1, hi1
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -632,12 +660,18 @@ def _segment_window(
     by: float,
     rmax2: float,
     angle_min_rad: float,
-    inc_abs: float,
+    inv_inc: float,
     forward: bool,
 ) -> tuple[int, float, float, float]:
     """Which beams may meet the sensor-frame segment ``a-b``: ``(_SKIP, ...)`` for a
     point or a segment wholly beyond ``sqrt(rmax2)``, ``(_ALL_BEAMS, ...)`` when the
-    origin all but touches it, else ``(_WINDOW, k_lo, k_hi, turn)`` (``_index_window``)."""
+    origin all but touches it, else ``(_WINDOW, k_lo, k_hi, turn)`` (``_index_window``).
+
+    A segment seen within ``atan(1/2)`` of its midpoint ``m`` (the common case: a wall
+    piece not very close) gets the window ``angle(m) +- h``, where ``h = |m x a| /
+    min(m . a, m . b)`` is the tangent of the larger angle between ``m`` and an end point
+    (``|m x a| = |m x b|``), so at least that angle: one ``_fast_atan2`` instead of two.
+    Other segments get the interval between their end points' angles."""
     ex = bx - ax
     ey = by - ay
     len2 = ex * ex + ey * ey
@@ -652,22 +686,36 @@ def _segment_window(
     if near2 <= 16.0 * EPS_T_M * EPS_T_M:
         # The origin (all but) touches the segment: every beam may hit it (at 0).
         return _ALL_BEAMS, 0.0, 0.0, 0.0
-    phi_a = _fast_atan2(ay, ax)
-    phi_b = _fast_atan2(by, bx)
-    delta = phi_b - phi_a  # in (-2 pi, 2 pi): wrap into [-pi, pi]
-    if delta > math.pi:
-        delta -= _TWO_PI
-    elif delta < -math.pi:
-        delta += _TWO_PI
-    if abs(delta) > math.pi - _SPAN_ALL_RAD:
-        # The origin is all but on the segment: the sign of delta is not to be
-        # trusted, so test every beam.
-        return _ALL_BEAMS, 0.0, 0.0, 0.0
-    start = phi_a if delta >= 0.0 else phi_b
     # A beam passing within EPS_T_M of the segment meets it: from nearby that
-    # widens the interval by up to asin(eps / near) <= 2 eps / near.
-    pad = inc_abs + _WINDOW_PAD_RAD + 2.0 * EPS_T_M / math.sqrt(near2)
-    k_lo, k_hi, turn = _index_window(start, abs(delta), angle_min_rad, inc_abs, forward, pad)
+    # widens the interval by up to asin(eps / near) <= 2 eps / near, which is at most
+    # _NEAR_PAD_RAD from _NEAR_PAD_M away.
+    if near2 >= _NEAR_PAD_M * _NEAR_PAD_M:
+        pad = _WINDOW_PAD_RAD + _NEAR_PAD_RAD
+    else:
+        pad = _WINDOW_PAD_RAD + 2.0 * EPS_T_M / math.sqrt(near2)
+    mx = 0.5 * (ax + bx)
+    my = 0.5 * (ay + by)
+    cross = 0.5 * abs(mx * ey - my * ex)
+    dot = min(mx * ax + my * ay, mx * bx + my * by)
+    if dot > 0.0 and cross <= 0.5 * dot:
+        half = cross / dot
+        start = _fast_atan2(my, mx) - half
+        span = 2.0 * half
+    else:
+        phi_a = _fast_atan2(ay, ax)
+        phi_b = _fast_atan2(by, bx)
+        delta = phi_b - phi_a  # in (-2 pi, 2 pi): wrap into [-pi, pi]
+        if delta > math.pi:
+            delta -= _TWO_PI
+        elif delta < -math.pi:
+            delta += _TWO_PI
+        if abs(delta) > math.pi - _SPAN_ALL_RAD:
+            # The origin is all but on the segment: the sign of delta is not to be
+            # trusted, so test every beam.
+            return _ALL_BEAMS, 0.0, 0.0, 0.0
+        start = phi_a if delta >= 0.0 else phi_b
+        span = abs(delta)
+    k_lo, k_hi, turn = _index_window(start, span, angle_min_rad, inv_inc, forward, pad)
     return _WINDOW, k_lo, k_hi, turn
 
 
@@ -689,7 +737,7 @@ def _circle_window(
     r: float,
     range_max_m: float,
     angle_min_rad: float,
-    inc_abs: float,
+    inv_inc: float,
     forward: bool,
 ) -> tuple[int, float, float, float]:
     """Which beams may meet the circle of sensor-frame centre ``q`` and radius ``r``:
@@ -706,9 +754,9 @@ def _circle_window(
         return _ALL_BEAMS, 0.0, 0.0, 0.0
     half = math.asin(ratio)
     centre = _fast_atan2(qy, qx)
-    pad = inc_abs + _WINDOW_PAD_RAD
+    pad = _WINDOW_PAD_RAD
     k_lo, k_hi, turn = _index_window(
-        centre - half, 2.0 * half, angle_min_rad, inc_abs, forward, pad
+        centre - half, 2.0 * half, angle_min_rad, inv_inc, forward, pad
     )
     return _WINDOW, k_lo, k_hi, turn
 
@@ -744,28 +792,29 @@ def cast_ranges_dirs(
         out[k] = math.inf
     cy = math.cos(yaw_rad)
     sy = math.sin(yaw_rad)
-    inc_abs = abs(angle_increment_rad)
+    inv_inc = 1.0 / abs(angle_increment_rad)
     forward = angle_increment_rad > 0.0
     rmax2 = range_max_m * range_max_m
     for j in range(segments.shape[0]):
         ax, ay, bx, by = _segment_in_sensor_frame(segments, j, ox_m, oy_m, cy, sy)
         kind, k_lo, k_hi, turn = _segment_window(
-            ax, ay, bx, by, rmax2, angle_min_rad, inc_abs, forward
+            ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward
         )
         if kind == _SKIP:
             continue
         if kind == _ALL_BEAMS:
             _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
             continue
-        # The window may run past the seam of the scan: test it one turn on either side.
-        for m in range(-1, 2):
-            lo, hi = _clamp_window(k_lo, k_hi, m * turn, n)
-            if lo <= hi:
-                _segment_beams(ax, ay, bx, by, lo, hi, beam_cos, beam_sin, out)
+        # The window may run past the seam of the scan: then it is two runs of beams.
+        lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
+        if lo0 <= hi0:
+            _segment_beams(ax, ay, bx, by, lo0, hi0, beam_cos, beam_sin, out)
+        if lo1 <= hi1:
+            _segment_beams(ax, ay, bx, by, lo1, hi1, beam_cos, beam_sin, out)
     for j in range(circles.shape[0]):
         qx, qy, r = _circle_in_sensor_frame(circles, j, ox_m, oy_m, cy, sy)
         kind, k_lo, k_hi, turn = _circle_window(
-            qx, qy, r, range_max_m, angle_min_rad, inc_abs, forward
+            qx, qy, r, range_max_m, angle_min_rad, inv_inc, forward
         )
         if kind == _SKIP:
             continue
@@ -777,10 +826,11 @@ def cast_ranges_dirs(
         if kind == _ALL_BEAMS:
             _circle_beams(qx, qy, r, 0, n - 1, beam_cos, beam_sin, out)
             continue
-        for m in range(-1, 2):
-            lo, hi = _clamp_window(k_lo, k_hi, m * turn, n)
-            if lo <= hi:
-                _circle_beams(qx, qy, r, lo, hi, beam_cos, beam_sin, out)
+        lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
+        if lo0 <= hi0:
+            _circle_beams(qx, qy, r, lo0, hi0, beam_cos, beam_sin, out)
+        if lo1 <= hi1:
+            _circle_beams(qx, qy, r, lo1, hi1, beam_cos, beam_sin, out)
     for k in range(n):
         if out[k] > range_max_m:
             out[k] = math.inf
@@ -827,7 +877,7 @@ def cast_ranges_grid(
         out[k] = math.inf
     cy = math.cos(yaw_rad)
     sy = math.sin(yaw_rad)
-    inc_abs = abs(angle_increment_rad)
+    inv_inc = 1.0 / abs(angle_increment_rad)
     forward = angle_increment_rad > 0.0
     rmax2 = range_max_m * range_max_m
     m = segments.shape[0]
@@ -857,21 +907,22 @@ def cast_ranges_grid(
             if q < m:
                 ax, ay, bx, by = _segment_in_sensor_frame(segments, q, ox_m, oy_m, cy, sy)
                 kind, k_lo, k_hi, turn = _segment_window(
-                    ax, ay, bx, by, rmax2, angle_min_rad, inc_abs, forward
+                    ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward
                 )
                 if kind == _SKIP:
                     continue
                 if kind == _ALL_BEAMS:
                     _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
                     continue
-                for w in range(-1, 2):
-                    lo, hi = _clamp_window(k_lo, k_hi, w * turn, n)
-                    if lo <= hi:
-                        _segment_beams(ax, ay, bx, by, lo, hi, beam_cos, beam_sin, out)
+                lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
+                if lo0 <= hi0:
+                    _segment_beams(ax, ay, bx, by, lo0, hi0, beam_cos, beam_sin, out)
+                if lo1 <= hi1:
+                    _segment_beams(ax, ay, bx, by, lo1, hi1, beam_cos, beam_sin, out)
             else:
                 qx, qy, r = _circle_in_sensor_frame(circles, q - m, ox_m, oy_m, cy, sy)
                 kind, k_lo, k_hi, turn = _circle_window(
-                    qx, qy, r, range_max_m, angle_min_rad, inc_abs, forward
+                    qx, qy, r, range_max_m, angle_min_rad, inv_inc, forward
                 )
                 if kind == _SKIP:
                     continue
@@ -882,10 +933,11 @@ def cast_ranges_grid(
                 if kind == _ALL_BEAMS:
                     _circle_beams(qx, qy, r, 0, n - 1, beam_cos, beam_sin, out)
                     continue
-                for w in range(-1, 2):
-                    lo, hi = _clamp_window(k_lo, k_hi, w * turn, n)
-                    if lo <= hi:
-                        _circle_beams(qx, qy, r, lo, hi, beam_cos, beam_sin, out)
+                lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
+                if lo0 <= hi0:
+                    _circle_beams(qx, qy, r, lo0, hi0, beam_cos, beam_sin, out)
+                if lo1 <= hi1:
+                    _circle_beams(qx, qy, r, lo1, hi1, beam_cos, beam_sin, out)
     for k in range(n):
         if out[k] > range_max_m:
             out[k] = math.inf
@@ -1159,8 +1211,8 @@ def scan_ranges_drawn(
     ``uniforms`` as for ``finish_ranges_drawn``): the robot pose -> sensor pose -> true
     ranges -> reported ranges, into the ``(n,)`` ``out``; ``grid`` as for ``scan_ranges``.
 
-    It is ``Lidar.scan``'s one compiled call: few arguments, and no ``Generator`` for
-    numba to check on every call.
+    ``Lidar.scan`` calls it through ``scan_ranges_packed``: no ``Generator`` for numba
+    to check on every call.
     """
     ox, oy, oyaw = sensor_origin(
         x_m, y_m, yaw_rad, settings[S_MOUNT_X], settings[S_MOUNT_Y], settings[S_MOUNT_YAW]
@@ -1181,6 +1233,41 @@ def scan_ranges_drawn(
         uniforms,
         out,
     )
+
+
+@njit(cache=True, error_model="numpy")
+def scan_ranges_packed(
+    world_flat: npt.NDArray[np.float64],
+    x_m: float,
+    y_m: float,
+    yaw_rad: float,
+    table: npt.NDArray[np.float64],
+    draws: npt.NDArray[np.float64],
+    out: npt.NDArray[np.float64],
+    grid: SegmentGrid | None = None,
+) -> None:
+    """``scan_ranges_drawn`` with its arrays packed into three, ``Lidar.scan``'s one
+    compiled call: numba's dispatcher types and unboxes every argument on every call,
+    so fewer arguments are a cheaper call.
+
+    ``world_flat`` is ``M, K``, the ``(M, 4)`` segments and the ``(K, 3)`` circles,
+    flattened (``Lidar`` builds it once per world); ``table`` the ``settings`` followed
+    by the ``(n,)`` beam cosines and sines; ``draws`` the scan's ``n`` standard normals
+    (when ``noise_sigma_m > 0``) followed by its ``n`` uniforms (when ``dropout_prob >
+    0``); ``out`` and ``grid`` as for ``scan_ranges_drawn``.
+    """
+    m = int(world_flat[0])
+    k = int(world_flat[1])
+    segments = world_flat[2 : 2 + 4 * m].reshape((m, 4))
+    circles = world_flat[2 + 4 * m : 2 + 4 * m + 3 * k].reshape((k, 3))
+    n = out.shape[0]
+    num = len(SETTINGS_FIELDS)
+    settings = table[:num]
+    used = n if settings[S_NOISE] > 0.0 else 0
+    scan_ranges_drawn(
+        segments, circles, x_m, y_m, yaw_rad, settings, table[num : num + n],
+        table[num + n : num + 2 * n], draws[:used], draws[used:], out, grid,
+    )  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy")
@@ -1272,6 +1359,15 @@ def world_arrays(world: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.fl
     return seg, circ
 
 
+def _flat_world(
+    segments: npt.NDArray[np.float64], circles: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]:
+    """The ``world_flat`` of ``scan_ranges_packed``: ``M, K``, then the segments and the
+    circles flattened."""
+    head = np.array([segments.shape[0], circles.shape[0]], dtype=np.float64)
+    return np.concatenate((head, segments.ravel(), circles.ravel()))
+
+
 def _readonly_view(a: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     view = a.view()
     view.flags.writeable = False
@@ -1282,6 +1378,16 @@ def _pose_xyz(pose: Any) -> tuple[float, float, float]:
     """``as_pose(pose)`` as three floats, without building a ``Pose`` for the common
     forms (a tuple, a ``Pose``, a list or a NumPy row), which ``Lidar.scan`` gets on
     every call; anything else, and any bad value, goes through ``as_pose``."""
+    if type(pose) is tuple and len(pose) == 3:
+        x, y, yaw = pose
+        # ``v - v`` is 0 for a finite float and NaN for inf or NaN.
+        if (
+            type(x) is float
+            and type(y) is float
+            and type(yaw) is float
+            and (x - x) + (y - y) + (yaw - yaw) == 0.0
+        ):
+            return x, y, yaw
     if type(pose) in (tuple, Pose, list, np.ndarray) and len(pose) == 3:
         try:
             x, y, yaw = float(pose[0]), float(pose[1]), float(pose[2])
@@ -1338,12 +1444,14 @@ class Lidar:
         self._beam_cos = beam_cos
         self._beam_sin = beam_sin
         self._settings = params.settings_vector()
+        self._table = np.concatenate((self._settings, beam_cos, beam_sin))
         self._noise = params.noise_sigma_m > 0.0
         self._dropout = params.dropout_prob > 0.0
         self._noisy = self._noise or self._dropout
         self._views = tuple(_readonly_view(a) for a in (beam_cos, beam_sin, self._settings))
-        # The last World scanned, writeable copies of its (read-only) arrays, its grid.
-        self._world_copy: tuple[Any, ...] = (None, None, None, None, None)
+        # The last World scanned, writeable copies of its (read-only) arrays, its grid,
+        # and its arrays packed for ``scan_ranges_packed``.
+        self._world_copy: tuple[Any, ...] = (None, None, None, None, None, None)
         # Every scan of this lidar shares its metadata, checked once here by LaserScan;
         # ``scan`` copies these fields instead of checking them again on every call.
         self._scan_fields = dict(
@@ -1392,7 +1500,7 @@ class Lidar:
         grid = None
         if seg.shape[0] + circ.shape[0] > CULL_MIN_ITEMS and grid_cells(world.grid) > 1:
             grid = world.grid
-        last = (seg, circ, seg.copy(), circ.copy(), grid)
+        last = (seg, circ, seg.copy(), circ.copy(), grid, _flat_world(seg, circ))
         self._world_copy = last  # one assignment: a thread sees the old one or the new
         return last[2], last[3], last[4]
 
@@ -1451,39 +1559,45 @@ class Lidar:
         Raises:
             ValueError: for a noisy lidar without ``rng``, a bad pose or a bad world.
         """
-        x, y, yaw = _pose_xyz(pose)
+        # ``_pose_xyz``'s first case, inline: the pose form of the simulation loop.
+        if type(pose) is tuple and len(pose) == 3:
+            x, y, yaw = pose
+            if not (
+                type(x) is float
+                and type(y) is float
+                and type(yaw) is float
+                and (x - x) + (y - y) + (yaw - yaw) == 0.0
+            ):
+                x, y, yaw = _pose_xyz(pose)
+        else:
+            x, y, yaw = _pose_xyz(pose)
         last = self._world_copy
         if type(world) is World and world.segments is last[0] and world.circles is last[1]:
-            seg, circ, grid = last[2], last[3], last[4]  # the World scanned last, as is common
+            flat, grid = last[5], last[4]  # the World scanned last, as is common
         else:
             seg, circ, grid = self._world_arrays(world)
+            last = self._world_copy
+            flat = last[5] if last[2] is seg else _flat_world(seg, circ)
         n = self._params.num_beams
-        normals = uniforms = _NO_DRAWS
+        draws = _NO_DRAWS
         if self._noisy:
             self._check_rng(rng)
             # numpy draws the variates (the stream numba's Generator reproduces on the
             # compiled path), so the compiled call takes plain arrays.
-            if self._noise:
-                normals = rng.standard_normal(n)  # type: ignore[union-attr]
-            if self._dropout:
-                uniforms = rng.random(n)  # type: ignore[union-attr]
+            if self._noise and self._dropout:
+                draws = np.concatenate((rng.standard_normal(n), rng.random(n)))  # type: ignore[union-attr]
+            elif self._noise:
+                draws = rng.standard_normal(n)  # type: ignore[union-attr]
+            else:
+                draws = rng.random(n)  # type: ignore[union-attr]
         out = np.empty(n)
         if grid is None:
-            scan_ranges_drawn(
-                seg, circ, x, y, yaw, self._settings, self._beam_cos, self._beam_sin,
-                normals, uniforms, out,
-            )  # fmt: skip
+            scan_ranges_packed(flat, x, y, yaw, self._table, draws, out)
         else:
-            scan_ranges_drawn(
-                seg, circ, x, y, yaw, self._settings, self._beam_cos, self._beam_sin,
-                normals, uniforms, out, grid,
-            )  # fmt: skip
-        if stamp_s is not None:
-            if isinstance(stamp_s, float) and math.isfinite(stamp_s):
-                stamp_s = float(stamp_s)
-            else:
-                # Another type or a bad value: LaserScan converts it or says what is wrong.
-                return self._checked_scan(out, stamp_s)
+            scan_ranges_packed(flat, x, y, yaw, self._table, draws, out, grid)
+        if stamp_s is not None and not (type(stamp_s) is float and stamp_s - stamp_s == 0.0):
+            # Another type or a bad value: LaserScan converts it or says what is wrong.
+            return self._checked_scan(out, stamp_s)
         out.setflags(write=False)  # a third of the cost of ``out.flags.writeable = False``
         scan = object.__new__(LaserScan)
         fields_ = vars(scan)
