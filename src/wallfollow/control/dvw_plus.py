@@ -1,10 +1,12 @@
 """``DVWPlusController``: the DVW step composed from strategies (``control/strategies/``).
 
 The structure is the paper's step (wall points, a virtual wall, a speed, eq. 12 on
-distance and angle, eqs. 10-11 for the wheels); at each of its six decision points the
-step calls the strategy's method: ``fit`` for the wall, the bound measure law for the
-distance and angle the robot steers on (the fitted wall's, or the nearest surface's),
-the bound derivative law for the D inputs, the bound steer law for ``dv`` (eq. 12's
+distance and angle, eqs. 10-11 for the wheels); at each of its seven decision points
+the step calls the strategy's method: ``fit`` for the wall, the bound measure law for
+the distance and angle measured (the fitted wall's, or the nearest surface's), the
+bound target law for what eq. (9) regulates and to which wall distance (the paper's
+``d_wall_m``, or one lowered to pass an obstacle beyond the robot), the bound
+derivative law for the D inputs, the bound steer law for ``dv`` (eq. 12's
 place), the bound speed law for ``v`` (and, last, for a turn while the corridor is
 blocked), and the bound lost-wall law when nothing is measured. Wall points, the signed
 distance error (eq. 9) and eq. (12) itself come from ``dvw_core``, so a step with only
@@ -67,6 +69,7 @@ class DVWPlusController:
         self._dt_s = dt_s
         self._fit = strategies.fit
         self._measure = strategies.measure.bind(params, dt_s)
+        self._target = strategies.target.bind(params, dt_s)
         self._steer = strategies.steer.bind(params, dt_s)
         self._speed = strategies.speed.bind(params, dt_s)
         self._derivative = strategies.derivative.bind(params, dt_s)
@@ -117,8 +120,9 @@ class DVWPlusController:
         wall: VirtualWall | None = None
         turn_is_set = False
         if measured.ok:
-            theta = measured.angle_rad
-            d1 = core.distance_error(measured.distance_m, p.d_wall_m, side)
+            aim = self._target.target(scan, measured)
+            theta = aim.angle_rad
+            d1 = core.distance_error(aim.distance_m, aim.target_m, side)
             dth, dd1 = self._derivative.terms(theta, d1, scan.stamp_s)
             dv = self._steer.delta_v(theta, dth, d1, dd1, self._v_prev)
             self._lost_wall.found()

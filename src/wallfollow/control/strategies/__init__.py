@@ -1,10 +1,10 @@
 """The strategies ``DVWPlusController`` composes: the paper's choices and better ones.
 
-One module per kind (``fit``, ``measure``, ``speed``, ``derivative``, ``steer``,
-``lost_wall``) and ``bundle`` for ``Strategies`` and the presets; every public name is
-re-exported here.
+One module per kind (``fit``, ``measure``, ``target``, ``speed``, ``derivative``,
+``steer``, ``lost_wall``) and ``bundle`` for ``Strategies`` and the presets; every
+public name is re-exported here.
 
-A DVW control step has six places where the paper made one fixed choice. Each is a
+A DVW control step has seven places where the paper made one fixed choice. Each is a
 strategy kind here, with one small interface the composed step calls; every variant is
 a frozen dataclass (its numbers, validated once) that implements it:
 
@@ -18,6 +18,12 @@ a frozen dataclass (its numbers, validated once) that implements it:
   ``NearestSurface`` (the nearest surface on the followed side, over every beam of that
   half-plane, seen from a probe that moves ahead with the speed; at an outer corner
   with a wall close ahead, the surface beside the robot up to where it ends).
+* **target** (eq. 9's ``d_w`` and what it is compared with), ``TargetStrategy.bind(params,
+  dt_s) -> TargetLaw``: ``WallDistance`` (the paper: the measured distance and angle,
+  and ``d_wall_m``) or ``PassClearance`` (``d_wall_m`` lowered to pass an obstacle
+  beyond the robot's track with a clearance, along a ramp the steer law is told the
+  direction of; where no way past is open, the obstacle on the track as the surface
+  to keep ``d_wall_m`` from, so the robot turns round it).
 * **speed** (eq. 8), ``SpeedStrategy.bind(params, dt_s) -> SpeedLaw``: ``PaperSpeed``
   (eq. 8 on the mean ``r cos(theta)`` of three front beams, and the one-beam stop) or
   ``ClearanceSpeed`` (the free distance inside the corridor the body sweeps ahead, a
@@ -42,11 +48,12 @@ a frozen dataclass (its numbers, validated once) that implements it:
 A fit is stateless. The speed, derivative and lost-wall kinds keep memory between calls
 (the last speed, the previous fit, a timer), so the frozen strategy binds to one
 controller: ``bind`` returns a fresh law object, owned by that controller, with
-``reset`` for a new episode. The measure and steer laws bind too (to the parameters
-and the scan's beam table) but keep nothing from one call to the next, so they have no
-``reset``.
+``reset`` for a new episode. The measure, target and steer laws bind too (to the
+parameters and the scan's beam table) but keep nothing from one call to the next, so
+they have no ``reset``.
 The numbers behind each law are pure functions below their strategy (``ols_fit``,
-``tls_fit``, ``nearest_surface``, ``clearance_speed``, ``corridor_clearance``,
+``tls_fit``, ``nearest_surface``, ``wall_frame``, ``pass_target``, ``clearance_speed``,
+``corridor_clearance``,
 ``blocked_turn``, ``filtered_rate``, ``path_turn``, ``arc_recovery``, ``approach_turn``,
 ``beside_edge``),
 so they are tested on their own.
@@ -108,6 +115,15 @@ from .speed import (
     corridor_clearance,
 )
 from .steer import FixedGainPD, PaperPD, SpeedScheduledPD, SteerLaw, SteerStrategy, path_turn
+from .target import (
+    PassClearance,
+    Target,
+    TargetLaw,
+    TargetStrategy,
+    WallDistance,
+    pass_target,
+    wall_frame,
+)
 
 __all__ = [
     "DVW_PLUS",
@@ -133,6 +149,7 @@ __all__ = [
     "NearestSurface",
     "PaperPD",
     "PaperSpeed",
+    "PassClearance",
     "SpeedLaw",
     "SpeedScheduledPD",
     "SpeedStrategy",
@@ -140,7 +157,11 @@ __all__ = [
     "SteerStrategy",
     "StepDifference",
     "Strategies",
+    "Target",
+    "TargetLaw",
+    "TargetStrategy",
     "TotalLeastSquaresFit",
+    "WallDistance",
     "approach_turn",
     "arc_recovery",
     "beside_edge",
@@ -153,7 +174,9 @@ __all__ = [
     "nearest_bearing",
     "nearest_surface",
     "ols_fit",
+    "pass_target",
     "path_turn",
     "side_beams",
     "tls_fit",
+    "wall_frame",
 ]

@@ -13,6 +13,7 @@ from .lost_wall import ArcRecovery, HoldThenSearch, LostWallStrategy
 from .measure import FittedLine, MeasureStrategy, NearestSurface
 from .speed import ClearanceSpeed, PaperSpeed, SpeedStrategy
 from .steer import FixedGainPD, PaperPD, SpeedScheduledPD, SteerStrategy
+from .target import PassClearance, TargetStrategy, WallDistance
 
 __all__ = ["DVW_PLUS", "PAPER", "PRESETS", "Strategies"]
 
@@ -20,6 +21,7 @@ __all__ = ["DVW_PLUS", "PAPER", "PRESETS", "Strategies"]
 _KINDS: dict[str, dict[str, type]] = {
     "fit": {"ols": LeastSquaresFit, "tls": TotalLeastSquaresFit},
     "measure": {"line": FittedLine, "nearest": NearestSurface},
+    "target": {"wall": WallDistance, "pass": PassClearance},
     "speed": {"paper": PaperSpeed, "clearance": ClearanceSpeed},
     "derivative": {"step": StepDifference, "rate": FilteredRate},
     "steer": {"paper": PaperPD, "scheduled": SpeedScheduledPD, "fixed": FixedGainPD},
@@ -38,6 +40,7 @@ class Strategies:
 
     fit: FitStrategy = LeastSquaresFit()
     measure: MeasureStrategy = FittedLine()
+    target: TargetStrategy = WallDistance()
     speed: SpeedStrategy = PaperSpeed()
     derivative: DerivativeStrategy = StepDifference()
     steer: SteerStrategy = PaperPD()
@@ -116,9 +119,13 @@ PAPER = Strategies()
 #: bundles that compose ``PaperPD``, which reads its D inputs (this law does not).
 #: The TLS / Huber fit is not in it: on the train worlds it raised the mean true wall
 #: error on both profiles (0.078 -> 0.081 m paper-sim, 0.102 -> 0.107 m paper-robot).
+#: ``PassClearance`` passes obstacles beyond the robot's track with a clearance, and
+#: turns round those it cannot pass, where the paper's target stops at them
+#: (``docs/controller.md``, "Target").
 DVW_PLUS = Strategies(
     fit=LeastSquaresFit(),
     measure=NearestSurface(),
+    target=PassClearance(),
     speed=ClearanceSpeed(),
     derivative=FilteredRate(),
     steer=FixedGainPD(),

@@ -44,11 +44,14 @@ class Measurement(NamedTuple):
         distance_m: distance to the followed wall, metres.
         angle_rad: the wall's direction relative to the heading, radians, positive when
             it turns left ahead (the sign of the paper's ``theta``).
+        probe_x_m: where on the heading the distance is measured from, metres ahead of
+            the axle centre (0 for the fitted line's distance).
     """
 
     ok: bool
     distance_m: float
     angle_rad: float
+    probe_x_m: float = 0.0
 
 
 _NONE = Measurement(False, math.nan, math.nan)
@@ -301,7 +304,7 @@ class _NearestSurfaceLaw:
                     d, theta = nearest_surface(
                         xs[keep], ys[keep], probe, side, n.window_beams, n.window_m, self._end_on_tan
                     )
-        return Measurement(True, d, theta)
+        return Measurement(True, d, theta, probe)
 
     def _round_corner(self, r: npt.NDArray[np.float64], d: float, theta: float) -> bool:
         """Whether the outer-corner rule may look at this measurement (``NearestSurface``):
