@@ -4,7 +4,8 @@ Runs, on the train worlds x both profiles x seeds, the paper's DVW, dvw-plus, dv
 with one strategy put back to the paper's ("- X"; points where the preset is the
 paper's are skipped), dvw-plus with its steering gains scheduled with the speed,
 without the probe's lookahead, without the outer-corner rule and without the end-on
-rule of its measure, the earlier preset (eq. 12 on the fitted line), and
+rule of its measure, without the target's turn round an obstacle it cannot pass, the
+earlier preset (eq. 12 on the fitted line), and
 the paper with one strategy of dvw-plus ("+ X"), all with the paper's DVWParams (no
 tuning), through the bench's process pool, 600 s episodes (a lap ends one earlier),
 the bench's range noise. Prints one table per profile (means over episodes) and the
@@ -14,7 +15,9 @@ plain-loop rate of paper DVW and dvw-plus measured in this process (median of re
 
 ``--worlds`` runs the same variants on other worlds (built-in names or world files),
 e.g. the first held-out set's ``narrow_loop`` and ``office_doors``, where the
-outer-corner and end-on rules act (the train worlds hardly make them act).
+outer-corner and end-on rules act (the train worlds hardly make them act), or the
+second set's ``parking_garage``, ``retail_store`` and ``hospital_ward``, where the
+target's pass and turn-round rules do.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ from wallfollow.control.strategies import (
     FittedLine,
     NearestSurface,
     PaperPD,
+    PassClearance,
     SpeedScheduledPD,
     Strategies,
 )
@@ -40,7 +44,7 @@ from wallfollow.tune.trial import TrialSpec, run_trial_spec
 
 TRAIN = ("scene1", "corridor", "u_turn", "pillar", "curved")
 PROFILES = ("paper-sim", "paper-robot")
-POINTS = ("fit", "measure", "speed", "derivative", "steer", "lost_wall")
+POINTS = ("fit", "measure", "target", "speed", "derivative", "steer", "lost_wall")
 
 
 def variants() -> dict[str, Strategies]:
@@ -58,6 +62,9 @@ def variants() -> dict[str, Strategies]:
     out["dvw-plus - outer-corner rule"] = DVW_PLUS.replace(measure=no_corner)
     line_only = NearestSurface(**{**measure, "end_on_deg": 90.0})
     out["dvw-plus - end-on rule (extended line always)"] = DVW_PLUS.replace(measure=line_only)
+    target = {k: v for k, v in preset["target"].items() if k != "kind"}
+    no_round = PassClearance(**{**target, "round_width_m": 0.0})
+    out["dvw-plus - turn round (pass rule only)"] = DVW_PLUS.replace(target=no_round)
     out["earlier preset (eq. 12 on the fitted line)"] = DVW_PLUS.replace(measure=FittedLine(), steer=PaperPD())
     for p in changed:
         out[f"paper + {p}"] = PAPER.replace(**{p: getattr(DVW_PLUS, p)})
