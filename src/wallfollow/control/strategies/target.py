@@ -133,7 +133,8 @@ def pass_target(
 ) -> tuple[float, float]:
     """The wall distance that passes the obstacles beyond the robot with room, metres.
 
-    ``u, w`` are points in the wall frame (``wall_frame``, shape ``(n,)``). A point
+    ``u, w`` are points in the wall frame (``wall_frame``, shape ``(n,)``), in scan
+    order. A point
     beyond the robot's track (``w > w_robot_m``) asks for a target of at most
     ``max(w - clearance_m, w / 2)``: ``clearance_m`` between it and the path, or the
     middle of the gap between it and the wall when the gap is narrower than that. The
@@ -142,8 +143,8 @@ def pass_target(
     instead of in a step. The target is the lowest ceiling, at most ``d_wall_m``.
 
     ``beyond`` (shape ``(n,)``) marks the points on the far side of the heading; only
-    those count, so a door's far jamb on the followed side never does. The points are
-    in scan order; such points in consecutive beams, at about the same ``w`` and less
+    those count, so a door's far jamb on the followed side never does. Such points in
+    consecutive beams, at about the same ``w`` and less
     than 1 m apart along the wall, are one obstacle. A point counts only when its
     lowered path is open: its level leaves at least ``half_width_m`` to the wall, and
     nothing lies within ``half_width_m`` of that level from the robot's back (``u =
@@ -210,9 +211,11 @@ class PassClearance:
     (``pass_target``). While the target is lowered the steer law also turns on the
     path's direction (``angle_rad`` less ``side * atan(slope)``), so the robot follows
     the falling target instead of lagging it. When no lowered path is open and
-    returns on the far side lie within ``round_width_m`` of the heading ahead of the
-    probe, nearer to it than the measured wall, the distance and angle are those of
-    that obstacle (``nearest_surface`` over those returns, at the target ``d_wall_m``):
+    returns on the far side of the heading lie less than ``round_width_m`` beyond the
+    track, ahead of the probe, with the wall side of the track open up to them (not a
+    wall across the way) and nearer to the probe than the measured wall, the distance
+    and angle are those of that obstacle (``nearest_surface`` over those returns, at the
+    target ``d_wall_m``):
     the robot turns round it as round a wall ahead, and the obstacle becomes the
     followed surface, instead of being stopped by it. Both rules act while the measured
     wall runs within 45 degrees of the heading; a wall ahead is the corner's business.
@@ -228,9 +231,9 @@ class PassClearance:
             past it it holds, metres (>= 0).
         slope: how fast the target falls toward an obstacle and comes back after it,
             metres of target per metre of path (> 0).
-        round_width_m: an obstacle on the far side within this of the heading, with no
-            way past it on the wall side, is turned round (>= 0; 0 turns that rule
-            off, and the corridor speed law then stops the robot at it).
+        round_width_m: an obstacle less than this beyond the track, with no way past
+            it on the wall side, is turned round, metres (>= 0; 0 turns that rule off,
+            and the corridor speed law then stops the robot at it).
     """
 
     clearance_m: float = 0.5
