@@ -10,29 +10,17 @@ import math
 
 import numpy as np
 import pytest
+from dvw_plus_runs import PROFILE, run_dvw_plus
 
 from wallfollow.control import strategies as st
 from wallfollow.control.dvw_plus import DVWPlusController
-from wallfollow.runs.profiles import get_profile
 from wallfollow.sim import Lidar, Simulation, World
 
-PROFILE = get_profile("paper-sim")
 # The deadlocks come from eq. (12) on the fitted line, so the old behaviour is built
 # on it; the fix must hold there and in the preset, which steers on the nearest surface.
 LINE_PD = st.DVW_PLUS.replace(measure=st.FittedLine(), steer=st.PaperPD())
 NO_BLOCKED_TURN = LINE_PD.replace(speed=st.ClearanceSpeed(blocked_turn_w_radps=0.0))
 NO_APPROACH = LINE_PD.replace(lost_wall=st.ArcRecovery(approach_v_mps=0.0))
-
-
-def _run(world: World, strategies: st.Strategies, start: tuple[float, float, float], duration_s: float, **params: float):
-    p = PROFILE.dvw_params("right", params)
-    sim = Simulation(
-        world, PROFILE.robot, Lidar(PROFILE.lidar), DVWPlusController(p, strategies, dt_s=PROFILE.dt_s),
-        dt_s=PROFILE.dt_s, scan_period_s=PROFILE.scan_period_s, rng=np.random.default_rng(0),
-        start=start, side="right", d_wall_m=p.d_wall_m,
-    )  # fmt: skip
-    return sim.run(duration_s)
-
 
 # A right wall along y = 0 and a 0.3 m pillar 0.15 m off it, 0.38 m ahead of the robot:
 # scene 2's pillar at the left wall, rotated into this frame, at the pose where two of
@@ -44,7 +32,7 @@ PILLAR_WORLD = World(np.array([[-10.0, 0.0, 20.0, 0.0]]), np.array([[0.38, 0.45,
 def test_a_pillar_on_the_corridor_edge_no_longer_deadlocks(y0_m: float) -> None:
     start = (0.0, y0_m, math.radians(3.0))
     # The old step: neither the blocked-corridor turn nor the shared stop turn.
-    old = _run(PILLAR_WORLD, NO_BLOCKED_TURN, start, 20.0, stop_turn_w_radps=0.0)
+    old = run_dvw_plus(PILLAR_WORLD, NO_BLOCKED_TURN, start, 20.0, stop_turn_w_radps=0.0)
     # The deadlock: blocked (v = 0) for all 20 s, and never turned out of it.
     assert old.x_m[-1] < 0.1 and np.all(old.v_cmd_mps == 0.0)
     assert np.abs(old.yaw_rad - start[2]).max() < math.radians(25.0)
@@ -57,7 +45,7 @@ def test_a_pillar_on_the_corridor_edge_no_longer_deadlocks(y0_m: float) -> None:
     # away from the wall that dvw_core shares with the paper's controller; and so does
     # the preset, which steers on the nearest surface instead of the fitted line.
     for strategies, params in ((LINE_PD, {"stop_turn_w_radps": 0.0}), (NO_BLOCKED_TURN, {}), (st.DVW_PLUS, {})):
-        new = _run(PILLAR_WORLD, strategies, start, 20.0, **params)
+        new = run_dvw_plus(PILLAR_WORLD, strategies, start, 20.0, **params)
         assert not new.collisions
         assert new.x_m[-1] > 5.0  # past the pillar and on along the wall
         tail = new.t_s > 15.0
@@ -74,10 +62,10 @@ ROOM = World(
 
 def test_lost_far_from_every_wall_the_approach_finds_one() -> None:
     start = (4.0, 4.0, 0.3)
-    old = _run(ROOM, NO_APPROACH, start, 60.0, fit_range_m=1.5)
+    old = run_dvw_plus(ROOM, NO_APPROACH, start, 60.0, fit_range_m=1.5)
     assert set(old.mode_names[m] for m in old.mode) <= {"no-wall", "search", "turn-in-place"}
     for fixed in (LINE_PD, st.DVW_PLUS):
-        new = _run(ROOM, fixed, start, 60.0, fit_range_m=1.5)
+        new = run_dvw_plus(ROOM, fixed, start, 60.0, fit_range_m=1.5)
         modes = [new.mode_names[m] for m in new.mode]
         assert "approach" in modes and not new.collisions
         first = modes.index("follow")

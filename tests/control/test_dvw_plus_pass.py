@@ -11,15 +11,13 @@ import math
 
 import numpy as np
 import pytest
+from dvw_plus_runs import run_dvw_plus
 
 from wallfollow import DVWParams, LaserScan
 from wallfollow.control import strategies as st
-from wallfollow.control.dvw_plus import DVWPlusController
 from wallfollow.errors import ConfigError
-from wallfollow.runs.profiles import get_profile
-from wallfollow.sim import Lidar, Simulation, World
+from wallfollow.sim import World
 
-PROFILE = get_profile("paper-sim")
 NO_TARGET = st.DVW_PLUS.replace(target=st.WallDistance())
 NO_ROUND = st.DVW_PLUS.replace(target=st.PassClearance(round_width_m=0.0))
 
@@ -101,17 +99,6 @@ def test_pass_clearance_rejects_bad_numbers_and_round_trips() -> None:
     assert st.Strategies.from_dict(st.DVW_PLUS.to_dict()).target == st.PassClearance()
     assert st.PAPER.target == st.WallDistance()
 
-
-def _run(world: World, strategies: st.Strategies, start: tuple[float, float, float], duration_s: float):
-    p = PROFILE.dvw_params("right")
-    sim = Simulation(
-        world, PROFILE.robot, Lidar(PROFILE.lidar), DVWPlusController(p, strategies, dt_s=PROFILE.dt_s),
-        dt_s=PROFILE.dt_s, scan_period_s=PROFILE.scan_period_s, rng=np.random.default_rng(0),
-        start=start, side="right", d_wall_m=p.d_wall_m,
-    )  # fmt: skip
-    return sim.run(duration_s)
-
-
 # A right wall along y = 0 and a round pillar (r = 0.35 m) 1 m off it, 6 m ahead: its
 # near side is 0.2 m beyond the track the robot keeps at d_w = 0.8 m.
 PILLAR_WORLD = World(np.array([[-10.0, 0.0, 30.0, 0.0]]), np.array([[6.0, 1.35, 0.35]]), name="pillar-1m-off")
@@ -119,11 +106,11 @@ PILLAR_WORLD = World(np.array([[-10.0, 0.0, 30.0, 0.0]]), np.array([[6.0, 1.35, 
 
 def test_a_pillar_a_metre_off_the_wall_is_passed_on_the_wall_side() -> None:
     start = (0.0, 0.8, 0.0)
-    old = _run(PILLAR_WORLD, NO_TARGET, start, 15.0)
+    old = run_dvw_plus(PILLAR_WORLD, NO_TARGET, start, 15.0)
     # Without the rule the robot drives up to the pillar's edge and stops there.
     assert old.x_m[-1] < 6.0 and old.v_cmd_mps[-20:].max() < 0.05
     assert old.clearance_m.min() < 0.25
-    new = _run(PILLAR_WORLD, st.DVW_PLUS, start, 15.0)
+    new = run_dvw_plus(PILLAR_WORLD, st.DVW_PLUS, start, 15.0)
     assert not new.collisions and new.x_m[-1] > 13.0
     assert new.clearance_m.min() > 0.27  # 0.3 m each side in the middle of the gap
     assert new.v_cmd_mps[20:].min() > 0.9  # never slowed down
@@ -145,11 +132,11 @@ BAY_WORLD = World(
 def test_an_obstacle_with_no_way_past_is_turned_round() -> None:
     start = (0.0, 0.8, 0.0)
     in_bay = lambda tr: (tr.x_m > 6.3) & (tr.x_m < 10.2) & (tr.y_m < 1.0)  # noqa: E731
-    old = _run(BAY_WORLD, NO_ROUND, start, 30.0)
+    old = run_dvw_plus(BAY_WORLD, NO_ROUND, start, 30.0)
     # Without the turn round, the corridor stops the robot at the counter's corner, the
     # body 0.16 m from it, for good.
     assert old.x_m[-1] < 6.0 and old.v_cmd_mps[-20:].max() < 0.01 and old.clearance_m.min() < 0.2
-    new = _run(BAY_WORLD, st.DVW_PLUS, start, 30.0)
+    new = run_dvw_plus(BAY_WORLD, st.DVW_PLUS, start, 30.0)
     assert not new.collisions and new.x_m[-1] > 20.0
     assert new.clearance_m.min() > 0.35 and not in_bay(new).any()
     assert new.v_cmd_mps[20:].min() > 0.25  # it turns before the counter, never stops
