@@ -84,7 +84,7 @@ def _python_lookups(tables: BeamTables, params: DVWParams) -> _Lookups:
     reach_m = params.r_safe_m + params.v_max_mps * params.body_stop_lead_s
     if math.isfinite(params.wheel_accel_max_mps2):
         # The swept path runs at most its steps at v_max and looks that far plus the corridor's half width.
-        steps = params.drive_delay_steps + 3 + math.ceil(params.v_max_mps / params.wheel_step_change_mps)
+        steps = core.swept_path_steps(params.drive_delay_steps, params.v_max_mps, params.wheel_step_change_mps)
         path_m = steps * params.v_max_mps * params.control_period_s
         reach_m = max(reach_m, path_m + core.BODY_HALF_WIDTH_SHARE * params.r_safe_m)
     return _Lookups(_python_lookup(tables), _python_lookup(short), np.array(body[body >= 0], dtype=np.intp), reach_m)

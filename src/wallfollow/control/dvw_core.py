@@ -144,6 +144,7 @@ __all__ = [
     "pd_delta_v",
     "speed_law",
     "swept_path_blocked",
+    "swept_path_steps",
     "stop_turn_dv",
     "wall_points",
     "wheel_speeds",
@@ -616,6 +617,16 @@ def _pose_hits(
     return False
 
 
+def swept_path_steps(delay_steps: int, v_max_mps: float, wheel_step_change_mps: float) -> int:
+    """How many control steps :func:`swept_path_blocked` follows the body: the delayed
+    commands, this step's, and a brake from ``v_max_mps`` at ``wheel_step_change_mps``
+    per step (two steps more, for the last partial step and the stand)."""
+    steps = delay_steps + 3
+    if wheel_step_change_mps < math.inf:
+        steps += int(math.ceil(v_max_mps / wheel_step_change_mps))
+    return steps
+
+
 def swept_path_blocked(
     ranges: FloatSeq,
     range_min_m: float,
@@ -650,13 +661,10 @@ def swept_path_blocked(
     left = state[S_WHEEL_L]
     right = state[S_WHEEL_R]
     head = int(state[S_FIFO_HEAD])
-    brake_steps = 2
-    if change < math.inf:
-        brake_steps += int(math.ceil(params[P_V_MAX] / change))
     x = 0.0
     y = 0.0
     heading = 0.0
-    for j in range(n + 1 + brake_steps):
+    for j in range(swept_path_steps(n, params[P_V_MAX], change)):
         if j < n:
             at = S_FIFO + 2 * ((head + j) % n)
             left, right = drive_wheels(state[at], state[at + 1], left, right, axle, wheel_max, change)
@@ -860,6 +868,7 @@ _KERNEL = (
     "drive_record",
     "_pose_hits",
     "swept_path_blocked",
+    "swept_path_steps",
     "limit_turn_rate",
     "dvw_step",
 )
