@@ -1,6 +1,6 @@
-"""The frozen held-out worlds of benchmarks/heldout, benchmarks/heldout2 and
-benchmarks/heldout3 (each later set is the blind check once the sets before it have been
-looked at): they load, their starts are free and next to the followed wall, each later
+"""The frozen held-out worlds of benchmarks/heldout, benchmarks/heldout2, benchmarks/heldout3
+and benchmarks/heldout4 (each later set is the blind check once the sets before it have
+been looked at): they load, their starts are free and next to the followed wall, each later
 set's names are new, and their files stay byte-identical (no controller is run)."""
 
 from __future__ import annotations
@@ -55,8 +55,19 @@ FROZEN_3 = {
     "station_concourse.yaml": "bfbc4f22a9bed040aec128112171b6a941a85f97979ab003b05cb5bb73a11689",
 }
 
+FROZEN_4 = {
+    "alcove_corridor.yaml": "af8744668cc9e4290309540c19fd642d076c948fccd898535a5e8401cccb33bc",
+    "clinic_waiting.yaml": "fe7f2a0503c2a813e9ef0cc0599a5c142d77e27a549a4de7c043cc0bf3148ac8",
+    "gym_machines.yaml": "8744c044d41467d14278f73da9678d46e5c71b6347e3c64bf90664ae26142447",
+    "kitchen_island.yaml": "934d2bfeb73c8b5abd396f2a7520feec968b0b4d7566e9030f9a05752f43b4f7",
+    "museum_gallery.yaml": "ab7d0bd5d18c549ebfb0c1c4bb7db42a9cbd424b5f8763761b3a66cea7d373f0",
+    "rotunda_chapel.yaml": "023b9088af668b10c068b7da6fb2aa21ef21c28a58dc5d171f4b1cb9206a2d46",
+    "server_hall.yaml": "3ffc6518bd428acf4872dcc289318426d886c2e8241ea9393f64dd7cec72fd27",
+    "workshop_pallets.yaml": "51be2c3529ac8246d8dc7f508dea2e986e4204ce23c3089f19a2e3ff5ed77185",
+}
+
 #: Each set's folder and its frozen files, in the order they were frozen.
-SETS = {"heldout": FROZEN_1, "heldout2": FROZEN_2, "heldout3": FROZEN_3}
+SETS = {"heldout": FROZEN_1, "heldout2": FROZEN_2, "heldout3": FROZEN_3, "heldout4": FROZEN_4}
 WORLDS = [(folder, name) for folder, frozen in SETS.items() for name in sorted(frozen)]
 
 
@@ -120,3 +131,8 @@ def test_two_second_set_worlds_follow_the_left_wall() -> None:
 def test_four_third_set_worlds_follow_the_left_wall() -> None:
     sides = [load_world(BENCHMARKS / "heldout3" / name).side for name in sorted(FROZEN_3)]
     assert sides.count("left") == 4 and sides.count("right") == len(FROZEN_3) - 4
+
+
+def test_four_fourth_set_worlds_follow_the_left_wall() -> None:
+    sides = [load_world(BENCHMARKS / "heldout4" / name).side for name in sorted(FROZEN_4)]
+    assert sides.count("left") == 4 and sides.count("right") == len(FROZEN_4) - 4
