@@ -189,8 +189,15 @@ def _unseen_bound(
 
 
 @njit(cache=True, inline="always")
-def _segment_distance_hypot(px: float, py: float, segments: NDArray[np.float64], i: int) -> float:
-    """``geometry.min_distance_to_walls_loop``'s distance to segment ``i``."""
+def _segment_distance_below(
+    px: float, py: float, segments: NDArray[np.float64], i: int, best: float
+) -> float:
+    """``geometry.min_distance_to_walls_loop``'s distance to segment ``i`` where it may
+    be below ``best``, else ``inf``.
+
+    ``hypot`` costs several times the sum of squares of the same offset; it is skipped
+    only when that sum exceeds ``best ** 2`` by a relative 1e-12, far more than the
+    rounding that separates the two, so the minimum over items is the same float."""
     x0 = segments[i, 0]
     y0 = segments[i, 1]
     dx = segments[i, 2] - x0
@@ -199,7 +206,11 @@ def _segment_distance_hypot(px: float, py: float, segments: NDArray[np.float64],
     t = 0.0
     if len2 > 0.0:
         t = min(1.0, max(0.0, ((px - x0) * dx + (py - y0) * dy) / len2))
-    return math.hypot(x0 + t * dx - px, y0 + t * dy - py)
+    ex = x0 + t * dx - px
+    ey = y0 + t * dy - py
+    if ex * ex + ey * ey > best * best * (1.0 + 1e-12):
+        return math.inf
+    return math.hypot(ex, ey)
 
 
 @njit(cache=True, inline="always")
@@ -254,7 +265,7 @@ def min_distance(
                 for p in range(start[c], start[c + 1]):
                     k = items[p]
                     if k < m:
-                        d = _segment_distance_hypot(px, py, segments, k)
+                        d = _segment_distance_below(px, py, segments, k, best)
                     else:
                         k -= m
                         d = abs(math.hypot(circles[k, 0] - px, circles[k, 1] - py) - circles[k, 2])
