@@ -11,12 +11,12 @@ import math
 
 import numpy as np
 import pytest
-from dvw_plus_runs import run_dvw_plus
+from dvw_plus_runs import PROFILE, run_dvw_plus
 
 from wallfollow import DVWParams, LaserScan
 from wallfollow.control import strategies as st
 from wallfollow.errors import ConfigError
-from wallfollow.sim import World
+from wallfollow.sim import Lidar, World
 
 NO_TARGET = st.DVW_PLUS.replace(target=st.WallDistance())
 NO_ROUND = st.DVW_PLUS.replace(target=st.PassClearance(round_width_m=0.0))
@@ -70,6 +70,46 @@ def test_a_gap_too_narrow_or_a_wall_across_is_not_passed() -> None:
     assert _pass(wu + face_u + [4.0] * len(across_w), ww + [1.0] * 4 + across_w)[0] == pytest.approx(0.5)
 
 
+def test_a_gap_narrower_than_twice_the_room_is_not_passed() -> None:
+    wu, ww = _wall(-1.0, 5.0)
+    face_u = [0.0, 0.2, 0.4, 0.6]
+    # 0.9 m between the wall and the obstacle: its middle keeps 0.45 m to each side.
+    assert _pass(wu + face_u, ww + [0.9] * 4)[0] == pytest.approx(0.45)
+    assert _pass(wu + face_u, ww + [0.9] * 4, room_m=0.5) == (0.8, 0.0)
+    assert _pass(wu + face_u, ww + [1.0] * 4, room_m=0.5)[0] == pytest.approx(0.5)
+    # 0.7 m (0.1 m beyond a track 0.6 m off the wall): passed in its middle when only
+    # the half width counts, not with a room.
+    assert _pass(wu + face_u, ww + [0.7] * 4, 0.6)[0] == pytest.approx(0.35)
+    assert _pass(wu + face_u, ww + [0.7] * 4, 0.6, room_m=0.5) == (0.8, 0.0)
+    # 1.2 m: passed clearance_m from the obstacle.
+    assert _pass(wu + face_u, ww + [1.2] * 4, room_m=0.5)[0] == pytest.approx(0.7)
+    # The room holds along the path too: a second obstacle 0.45 m beyond that level
+    # (more than the half width, less than the room) 1.5 m on closes it.
+    u, w = wu + face_u + [1.5, 1.52], ww + [1.2] * 4 + [1.15, 1.15]
+    assert _pass(u, w)[0] == pytest.approx(0.7)
+    assert _pass(u, w, room_m=0.5) == (0.8, 0.0)
+
+
+def test_a_column_reaching_onto_the_track_is_turned_round() -> None:
+    # A right wall along y = 0 and a column (r = 0.45 m) 0.7 m off it, its centre 0.35 m
+    # beyond the track; the robot on the track 1.5 m before its face, the probe 0.5 m ahead.
+    world = World(np.array([[-10.0, 0.0, 30.0, 0.0]]), np.array([[1.5, 1.15, 0.45]]))
+    scan = Lidar(PROFILE.lidar).scan(world, (0.0, 0.8, 0.0))
+    m = st.Measurement(True, 0.8, 0.0, 0.5)
+    p = PROFILE.dvw_params("right")
+    got = st.PassClearance().bind(p, 0.1).target(scan, m)
+    # it steers on the column, nearer to the probe than the wall: turn away from it
+    assert got.target_m == 0.8 and got.distance_m < 0.75 and got.angle_rad > 0.3
+    # Without the rule its near side, on the wall side of the track, reads as a wall
+    # across the way, and the target is the plain one.
+    plain = st.PassClearance(apart_m=0.0).bind(p, 0.1).target(scan, m)
+    assert plain == st.Target(0.8, 0.0, 0.8)
+    # A wall across the way at the same place (an inner corner) is still the measure's.
+    corner = World(np.array([[-10.0, 0.0, 1.05, 0.0], [1.05, 0.0, 1.05, 5.0]]), np.zeros((0, 3)))
+    scan = Lidar(PROFILE.lidar).scan(corner, (0.0, 0.8, 0.0))
+    assert st.PassClearance().bind(p, 0.1).target(scan, m) == st.Target(0.8, 0.0, 0.8)
+
+
 def test_wall_frame_of_a_tilted_wall_seen_from_the_probe() -> None:
     # A right wall 0.8 m from the probe 0.5 m ahead, the heading 10 degrees toward it.
     theta = math.radians(10.0)
@@ -89,7 +129,11 @@ def test_the_paper_target_is_the_measurement_and_d_wall() -> None:
 
 
 def test_pass_clearance_rejects_bad_numbers_and_round_trips() -> None:
-    for bad in ({"clearance_m": 0.0}, {"half_width_m": -1.0}, {"lead_m": -0.1}, {"slope": math.nan}):
+    bad_values = (
+        {"clearance_m": 0.0}, {"half_width_m": -1.0}, {"lead_m": -0.1}, {"slope": math.nan},
+        {"room_m": -0.1}, {"room_m": 0.6}, {"apart_m": math.inf},
+    )  # fmt: skip
+    for bad in bad_values:
         with pytest.raises(ConfigError) as e:
             st.PassClearance(**bad)
         assert e.value.field == f"target.{next(iter(bad))}"
@@ -142,3 +186,22 @@ def test_an_obstacle_with_no_way_past_is_turned_round() -> None:
     assert new.v_cmd_mps[20:].min() > 0.25  # it turns before the counter, never stops
     beside = (new.x_m > 7.0) & (new.x_m < 9.0)
     assert new.y_m[beside] == pytest.approx(2.6, abs=0.1)  # d_w from the counter's far face
+
+
+# A right wall along y = 0 and a round column (r = 0.45 m) 0.7 m off it, 6 m ahead: its
+# centre is 0.35 m beyond the track, its near side 0.1 m on the wall side of it, and the
+# 0.7 m gap leaves 0.15 m to each side of the body in its middle.
+COLUMN_WORLD = World(np.array([[-10.0, 0.0, 30.0, 0.0]]), np.array([[6.0, 1.15, 0.45]]), name="column-0.7m-off")
+
+
+def test_a_gap_too_narrow_for_the_clearance_is_not_squeezed_through() -> None:
+    start = (0.0, 0.8, 0.0)
+    # Without the room and the column rule the robot passes in the middle of the gap.
+    old = run_dvw_plus(COLUMN_WORLD, st.DVW_PLUS.replace(target=st.PassClearance(room_m=0.0, apart_m=0.0)), start, 20.0)
+    assert not old.collisions and old.x_m[-1] > 12.0 and old.clearance_m.min() < 0.2
+    new = run_dvw_plus(COLUMN_WORLD, st.DVW_PLUS, start, 20.0)
+    assert not new.collisions and new.x_m[-1] > 12.0
+    assert new.clearance_m.min() > 0.25
+    assert new.y_m.max() > 1.9  # round the column's far side
+    tail = new.x_m > 10.0
+    assert np.abs(new.true_wall_error_m[tail]).max() < 0.1  # back at d_w after it

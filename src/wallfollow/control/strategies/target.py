@@ -21,6 +21,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 import numpy.typing as npt
 
+from ...errors import ConfigError
 from ...scan import LaserScan
 from ..dvw_params import DVWParams
 from .checks import check_field
@@ -130,6 +131,7 @@ def pass_target(
     half_width_m: float,
     lead_m: float,
     slope: float,
+    room_m: float = 0.0,
 ) -> tuple[float, float]:
     """The wall distance that passes the obstacles beyond the robot with room, metres.
 
@@ -146,8 +148,11 @@ def pass_target(
     those count, so a door's far jamb on the followed side never does. Such points in
     consecutive beams, at about the same ``w`` and less
     than 1 m apart along the wall, are one obstacle. A point counts only when its
-    lowered path is open: its level leaves at least ``half_width_m`` to the wall, and
-    nothing lies within ``half_width_m`` of that level from the robot's back (``u =
+    lowered path is open: its level leaves at least ``half_width_m`` to the wall, the
+    gap between the wall and the point is at least ``2 room_m`` wide (the path in its
+    middle keeps ``room_m`` from each side; 0 leaves that to ``half_width_m``), and
+    nothing lies within ``half_width_m`` of that level on the wall side, or within
+    ``max(half_width_m, room_m)`` on the far side, from the robot's back (``u =
     -half_width_m``) to where, past the far end of its obstacle, the target is back at
     ``d_wall_m``. A wall across the way (an inner corner, a wall curving in, the back of
     a bay behind a counter) blocks every level alike, so no lowered path leads anywhere
@@ -167,7 +172,7 @@ def pass_target(
         return d_wall_m, 0.0
     uf, level = u[idx], level_all[idx]
     ceiling = level + slope * np.maximum(np.abs(uf) - lead_m, 0.0)
-    cand = np.flatnonzero((ceiling < d_wall_m) & (level >= half_width_m))
+    cand = np.flatnonzero((ceiling < d_wall_m) & (level >= half_width_m) & (w[idx] >= 2.0 * room_m))
     if len(cand) == 0:
         return d_wall_m, 0.0
     # one obstacle: such returns in consecutive beams, at about the same distance from
@@ -177,6 +182,7 @@ def pass_target(
     split = (np.diff(idx) > 1) | (np.abs(np.diff(w[idx])) > _GAP_M) | (du > _SPLIT_M)
     label = np.concatenate(([0], np.cumsum(split)))
     near = u >= -half_width_m
+    reach_m = max(half_width_m, room_m)  # the room the path keeps on the obstacles' side
     un, wn = u[near], w[near]
     keep = np.zeros(len(cand), dtype=bool)
     for lab in np.unique(label[cand]):
@@ -190,7 +196,8 @@ def pass_target(
                 continue
         mine = np.flatnonzero(label[cand] == lab)
         end_m = max(float(uf[last]), 0.0) + lead_m + (d_wall_m - level[cand[mine]]) / slope
-        tube = (un[None, :] <= end_m[:, None]) & (np.abs(wn[None, :] - level[cand[mine], None]) < half_width_m)
+        off = wn[None, :] - level[cand[mine], None]
+        tube = (un[None, :] <= end_m[:, None]) & (off > -half_width_m) & (off < reach_m)
         keep[mine] = ~tube.any(axis=1)
     cand = cand[keep]
     if len(cand) == 0:
@@ -212,8 +219,9 @@ class PassClearance:
     path's direction (``angle_rad`` less ``side * atan(slope)``), so the robot follows
     the falling target instead of lagging it. When no lowered path is open and
     returns on the far side of the heading lie less than ``round_width_m`` beyond the
-    track, ahead of the probe, with the wall side of the track open up to them (not a
-    wall across the way) and nearer to the probe than the measured wall, the distance
+    track, ahead of the probe, with the wall side of the track open up to them or the
+    obstacle standing apart from the wall (``apart_m``; not a wall across the way, which
+    runs on to the wall) and nearer to the probe than the measured wall, the distance
     and angle are those of that obstacle (``nearest_surface`` over those returns, at the
     target ``d_wall_m``):
     the robot turns round it as round a wall ahead, and the obstacle becomes the
@@ -225,8 +233,8 @@ class PassClearance:
             metres (> 0): the body's radius plus the margin wanted.
         half_width_m: the least room to the wall and to anything along the lowered
             path, metres (> 0): the body's radius plus a small margin, the corridor's
-            half width of ``ClearanceSpeed``. A gap narrower than twice this is not
-            passed (the target stays ``d_wall_m``).
+            half width of ``ClearanceSpeed``. A gap narrower than twice this, or than
+            twice ``room_m``, is not passed (the target stays ``d_wall_m``).
         lead_m: how far before an obstacle the lowered target is reached, and how far
             past it it holds, metres (>= 0).
         slope: how fast the target falls toward an obstacle and comes back after it,
@@ -234,6 +242,15 @@ class PassClearance:
         round_width_m: an obstacle less than this beyond the track, with no way past
             it on the wall side, is turned round, metres (>= 0; 0 turns that rule off,
             and the corridor speed law then stops the robot at it).
+        room_m: the least room a pass leaves to each side, metres (>= 0): the body's
+            radius plus the clearance wanted and a margin for the path's tracking
+            error, at most ``clearance_m``; a gap between the wall and an obstacle narrower than twice this is
+            not passed (the obstacle is turned round). 0 leaves it to ``half_width_m``.
+        apart_m: an obstacle on the track that stands off the wall by a band at least
+            this wide free of returns (a column reaching onto the track from beyond
+            it, a gap too narrow to pass) is turned round, though its own near side
+            lies on the wall side of the track, metres (>= 0; 0 turns this off, and
+            only an obstacle with the wall side of the track open up to it is).
     """
 
     clearance_m: float = 0.5
@@ -241,12 +258,17 @@ class PassClearance:
     lead_m: float = 0.8
     slope: float = 0.3
     round_width_m: float = 0.32
+    room_m: float = 0.5
+    apart_m: float = 0.2
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            strict = f.name not in ("lead_m", "round_width_m")
+            strict = f.name not in ("lead_m", "round_width_m", "room_m", "apart_m")
             check_field("target", f.name, getattr(self, f.name), low=0.0, strict=strict)
             object.__setattr__(self, f.name, float(getattr(self, f.name)))
+        if self.room_m > self.clearance_m:
+            # a pass keeps at most clearance_m from the obstacle: no gap would do
+            raise ConfigError(f"must be <= clearance_m ({self.clearance_m:g}), got {self.room_m:g}", field="target.room_m")
 
     def bind(self, params: DVWParams, dt_s: float) -> TargetLaw:
         return _PassClearanceLaw(self, params)
@@ -292,6 +314,7 @@ class _PassClearanceLaw:
         t, slope = pass_target(
             u, w, w_robot, beyond, d_wall, unseen,
             clearance_m=pc.clearance_m, half_width_m=pc.half_width_m, lead_m=pc.lead_m, slope=pc.slope,
+            room_m=pc.room_m,
         )  # fmt: skip
         if t < d_wall:
             return Target(measured.distance_m, measured.angle_rad - side * math.atan(slope), t)
@@ -299,11 +322,16 @@ class _PassClearanceLaw:
         block = beyond & (u > 0.0) & (w > w_robot) & (w <= w_robot + pc.round_width_m)
         if not block.any():
             return plain
-        # the wall side of the track must be open up to the obstacle: else it is a wall
-        # across the way (an inner corner, the end of a corridor), the measure's business
+        # the wall side of the track must be open up to the obstacle, or the obstacle
+        # stand apart from the wall (it reaches onto the track from beyond it, as a
+        # column does): else it is a wall across the way (an inner corner, the end of a
+        # corridor), which runs on to the wall, the measure's business
         ahead = xs[block].min() + _GAP_M
-        if np.any((xs > 0.0) & (xs < ahead) & (lateral <= 0.0) & (lateral >= -pc.round_width_m)):
-            return plain
+        front = (xs > 0.0) & (xs < ahead) & (lateral <= 0.0)
+        if np.any(front & (lateral >= -pc.round_width_m)):
+            levels = np.sort(np.concatenate(([0.0], np.maximum(w[front], 0.0))))
+            if not (pc.apart_m > 0.0 and np.diff(levels).max() >= pc.apart_m):
+                return plain
         d, theta = nearest_surface(xs[block], ys[block], measured.probe_x_m, side, _WINDOW_BEAMS, _WINDOW_M)
         if not d < measured.distance_m:
             return plain
