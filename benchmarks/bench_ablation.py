@@ -4,8 +4,10 @@ Runs, on the train worlds x both profiles x seeds, the paper's DVW, dvw-plus, dv
 with one strategy put back to the paper's ("- X"; points where the preset is the
 paper's are skipped), dvw-plus with its steering gains scheduled with the speed,
 without the probe's lookahead, without the outer-corner rule and without the end-on
-rule of its measure, without the target's turn round an obstacle it cannot pass, the
-earlier preset (eq. 12 on the fitted line), and
+rule of its measure, without the target's turn round an obstacle it cannot pass,
+without its pass room (``room_m`` 0: a gap of twice the half width is passed, 0.12 m
+from each side) and without its column rule (``apart_m`` 0: an obstacle reaching onto
+the track from beyond it reads as a wall across the way), the earlier preset (eq. 12 on the fitted line), and
 the paper with one strategy of dvw-plus ("+ X"), all with the paper's DVWParams (no
 tuning), through the bench's process pool, 600 s episodes (a lap ends one earlier),
 the bench's range noise. Prints one table per profile (means over episodes) and the
@@ -17,7 +19,9 @@ plain-loop rate of paper DVW and dvw-plus measured in this process (median of re
 e.g. the first held-out set's ``narrow_loop`` and ``office_doors``, where the
 outer-corner and end-on rules act (the train worlds hardly make them act), or the
 second set's ``parking_garage``, ``retail_store`` and ``hospital_ward``, where the
-target's pass and turn-round rules do.
+target's pass and turn-round rules do, or the third set's ``station_concourse`` and
+``library_stacks``, where columns 0.7-0.9 m off the wall leave gaps too narrow to pass
+with 0.25 m of clearance (the pass room and the column rule).
 """
 
 from __future__ import annotations
@@ -65,6 +69,12 @@ def variants() -> dict[str, Strategies]:
     target = {k: v for k, v in preset["target"].items() if k != "kind"}
     no_round = PassClearance(**{**target, "round_width_m": 0.0})
     out["dvw-plus - turn round (pass rule only)"] = DVW_PLUS.replace(target=no_round)
+    no_room = PassClearance(**{**target, "room_m": 0.0})
+    out["dvw-plus - pass room (a gap of twice the half width is passed)"] = DVW_PLUS.replace(target=no_room)
+    no_apart = PassClearance(**{**target, "apart_m": 0.0})
+    out["dvw-plus - column rule (only an obstacle beyond the track is turned round)"] = DVW_PLUS.replace(
+        target=no_apart
+    )
     out["earlier preset (eq. 12 on the fitted line)"] = DVW_PLUS.replace(measure=FittedLine(), steer=PaperPD())
     for p in changed:
         out[f"paper + {p}"] = PAPER.replace(**{p: getattr(DVW_PLUS, p)})
