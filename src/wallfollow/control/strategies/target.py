@@ -93,6 +93,9 @@ _ON_WALL_M = 0.1
 #: Consecutive returns whose distances from the wall differ by less than this belong to
 #: one obstacle (``pass_target``), metres.
 _GAP_M = 0.3
+#: The followed wall runs on up to an obstacle when its returns leave no gap longer than
+#: this along it (beams 1 degree apart leave 0.1 m at 2 m on a wall 0.8 m off), metres.
+_RUN_GAP_M = 0.5
 
 
 def wall_frame(
@@ -220,8 +223,8 @@ class PassClearance:
     the falling target instead of lagging it. When no lowered path is open and
     returns on the far side of the heading lie less than ``round_width_m`` beyond the
     track, ahead of the probe, with the wall side of the track open up to them or the
-    obstacle standing apart from the wall (``apart_m``; not a wall across the way, which
-    runs on to the wall) and nearer to the probe than the measured wall, the distance
+    obstacle reaching less than ``apart_m`` onto it (a column; not a wall across the
+    way) and nearer to the probe than the measured wall, the distance
     and angle are those of that obstacle (``nearest_surface`` over those returns, at the
     target ``d_wall_m``):
     the robot turns round it as round a wall ahead, and the obstacle becomes the
@@ -246,11 +249,11 @@ class PassClearance:
             radius plus the clearance wanted and a margin for the path's tracking
             error, at most ``clearance_m``; a gap between the wall and an obstacle narrower than twice this is
             not passed (the obstacle is turned round). 0 leaves it to ``half_width_m``.
-        apart_m: an obstacle on the track that stands off the wall by a band at least
-            this wide free of returns (a column reaching onto the track from beyond
-            it, a gap too narrow to pass) is turned round, though its own near side
-            lies on the wall side of the track, metres (>= 0; 0 turns this off, and
-            only an obstacle with the wall side of the track open up to it is).
+        apart_m: an obstacle beyond the track that reaches less than this onto the
+            wall side of the track (a column standing off the wall, the gap too narrow
+            to pass), with the wall running on without a break up to it, is turned
+            round too, metres (>= 0; 0 turns this off, and only an obstacle with the
+            wall side of the track open up to it is).
     """
 
     clearance_m: float = 0.5
@@ -323,14 +326,20 @@ class _PassClearanceLaw:
         if not block.any():
             return plain
         # the wall side of the track must be open up to the obstacle, or the obstacle
-        # stand apart from the wall (it reaches onto the track from beyond it, as a
-        # column does): else it is a wall across the way (an inner corner, the end of a
-        # corridor), which runs on to the wall, the measure's business
+        # reach onto it from beyond the track by less than apart_m with the wall running
+        # on without a break up to it (a column off the wall): else it is a wall across
+        # the way (an inner corner, the end of a corridor, a wall beyond an outer
+        # corner), the measure's business
         ahead = xs[block].min() + _GAP_M
         front = (xs > 0.0) & (xs < ahead) & (lateral <= 0.0)
         if np.any(front & (lateral >= -pc.round_width_m)):
-            levels = np.sort(np.concatenate(([0.0], np.maximum(w[front], 0.0))))
-            if not (pc.apart_m > 0.0 and np.diff(levels).max() >= pc.apart_m):
+            if not pc.apart_m > 0.0:
+                return plain
+            if np.any(front & (w < w_robot - pc.apart_m) & (w >= _ON_WALL_M)):
+                return plain
+            u_near = float(u[block].min())
+            run = np.sort(u[~beyond & (np.abs(w) < _ON_WALL_M) & (u > 0.0) & (u < u_near)])
+            if not np.diff(np.concatenate(([0.0], run, [u_near]))).max() < _RUN_GAP_M:
                 return plain
         d, theta = nearest_surface(xs[block], ys[block], measured.probe_x_m, side, _WINDOW_BEAMS, _WINDOW_M)
         if not d < measured.distance_m:
