@@ -261,7 +261,7 @@ class PassClearance:
     lead_m: float = 0.8
     slope: float = 0.3
     round_width_m: float = 0.32
-    room_m: float = 0.5
+    room_m: float = 0.475
     apart_m: float = 0.2
 
     def __post_init__(self) -> None:
