@@ -367,9 +367,11 @@ def test_scan_ranges_matches_lidar_scan(noisy: bool) -> None:
     pose = (0.3, -0.2, 1.0)
     expected = lidar.scan(w, pose, np.random.default_rng(3)).ranges_m
     scratch, out = np.empty(p.num_beams), np.empty(p.num_beams)
+    # Writeable directions, as compiled callers hold them: one numba signature fewer.
+    bc, bs = np.array(lidar.beam_cos), np.array(lidar.beam_sin)
     scan_ranges(
         w.segments, w.circles, *pose, p.mount_x_m, p.mount_y_m, p.mount_yaw_rad,
-        p.angle_min_rad, p.angle_increment_rad, lidar.beam_cos, lidar.beam_sin,
+        p.angle_min_rad, p.angle_increment_rad, bc, bs,
         p.range_min_m, p.range_max_m, p.noise_sigma_m, p.dropout_prob,
         p.no_return_value, p.too_close_value, np.random.default_rng(3), scratch, out,
     )  # fmt: skip

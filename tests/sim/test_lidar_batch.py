@@ -132,9 +132,10 @@ def test_compiled_batch_entry_points_agree_with_the_lidar() -> None:
     np.testing.assert_array_equal(out, lidar.scan_many(world, poses, np.random.default_rng(8)))
     one = np.empty(p.num_beams)
     x, y, yaw = poses[2]
+    # grid None as scan_ranges_many passes it: the signature numba has compiled for it.
     scan_ranges_drawn(
         world.segments, world.circles, x, y, yaw, lidar.settings, lidar.beam_cos,
-        lidar.beam_sin, normals[2], np.empty(0), one,
+        lidar.beam_sin, normals[2], np.empty(0), one, None,
     )  # fmt: skip
     np.testing.assert_array_equal(one, out[2])
 
@@ -152,13 +153,20 @@ def test_packed_scan_is_the_drawn_scan(noise: float, dropout: float) -> None:
     flat = np.concatenate((head, world.segments.ravel(), world.circles.ravel()))
     table = np.concatenate((lidar.settings, lidar.beam_cos, lidar.beam_sin))
     draws = np.concatenate((normals, uniforms))
+    # Writeable copies and the grid left out when None, as Lidar.scan calls them: numba
+    # compiles a kernel per argument type, and these are the types it compiles anyway.
+    seg, circ, settings_, bc, bs = (
+        np.array(a)
+        for a in (world.segments, world.circles, lidar.settings, lidar.beam_cos, lidar.beam_sin)
+    )
     for grid in (None, world.grid):
         want, got = np.empty(50), np.full(50, 7.0)
-        drawn_args = (world.segments, world.circles, 0.3, -0.2, 1.1, lidar.settings)
-        scan_ranges_drawn(
-            *drawn_args, lidar.beam_cos, lidar.beam_sin, normals, uniforms, want, grid
-        )
-        scan_ranges_packed(flat, 0.3, -0.2, 1.1, table, draws, got, grid)
+        drawn_args = (seg, circ, 0.3, -0.2, 1.1, settings_)
+        scan_ranges_drawn(*drawn_args, bc, bs, normals, uniforms, want, grid)
+        if grid is None:
+            scan_ranges_packed(flat, 0.3, -0.2, 1.1, table, draws, got)
+        else:
+            scan_ranges_packed(flat, 0.3, -0.2, 1.1, table, draws, got, grid)
         np.testing.assert_array_equal(got, want)
     scan = lidar.scan(world, (0.3, -0.2, 1.1), np.random.default_rng(12))
     np.testing.assert_array_equal(scan.ranges_m, want)

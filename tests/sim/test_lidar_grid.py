@@ -38,7 +38,10 @@ LIDAR_PAPER = LAYOUTS["paper"]
 
 def _casts(seg, circ, grid, ox, oy, yaw, q: LidarParams, rmax: float):
     lidar = Lidar(q)
-    args = (ox, oy, yaw, q.angle_min_rad, q.angle_increment_rad, lidar.beam_cos, lidar.beam_sin)
+    # Writeable directions, as the compiled callers pass them: numba compiles a kernel per
+    # argument type (read-only arrays are another type), and this is the one they use.
+    bc, bs = np.array(lidar.beam_cos), np.array(lidar.beam_sin)
+    args = (ox, oy, yaw, q.angle_min_rad, q.angle_increment_rad, bc, bs)
     whole = np.empty(q.num_beams)
     culled = np.empty(q.num_beams)
     cast_ranges_dirs(seg, circ, *args, rmax, whole)

@@ -147,7 +147,8 @@ def test_lidar_over_the_cull_equals_the_lidar_over_the_world(w, x, y, yaw, rmax)
     q = lidar.params
     whole = np.empty(q.num_beams)
     culled = np.empty(q.num_beams)
-    args = (x, y, yaw, q.angle_min_rad, q.angle_increment_rad, lidar.beam_cos, lidar.beam_sin, rmax)
+    bc, bs = np.array(lidar.beam_cos), np.array(lidar.beam_sin)  # writeable: one numba signature
+    args = (x, y, yaw, q.angle_min_rad, q.angle_increment_rad, bc, bs, rmax)
     cast_ranges_dirs(seg, circ, *args, whole)
     cast_ranges_dirs(*disc_items(seg, circ, grid, x, y, rmax), *args, culled)
     assert whole.tobytes() == culled.tobytes()
