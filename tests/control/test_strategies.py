@@ -314,16 +314,28 @@ def test_paper_strategies_are_the_paper_bit_for_bit() -> None:
         assert _as_tuple(b.compute_command(scan)) == _as_tuple(a.compute_command(scan))
 
 
+def _any_360_ranges(seed: int) -> np.ndarray:
+    """360 ranges: about half the beams a special value (inf, -inf, NaN or 0), the rest
+    floats in [-1, 8], some exactly -1, 8 or the scan's limits 0.05 and 5. numpy draws
+    them from a Hypothesis seed: 360 Hypothesis draws per scan took nearly all of the
+    property's time."""
+    rng = np.random.default_rng(seed)
+    value = rng.uniform(-1.0, 8.0, 360)
+    edge = rng.random(360) < 0.05
+    value[edge] = rng.choice([-1.0, 8.0, 0.05, 5.0], int(edge.sum()))
+    special = rng.choice([math.inf, -math.inf, math.nan, 0.0], 360)
+    return np.where(rng.random(360) < 0.5, special, value)
+
+
 @settings(max_examples=100, deadline=None)
 @given(
     ranges=hs.lists(
-        hs.lists(hs.one_of(hs.floats(-1.0, 8.0), hs.sampled_from([math.inf, -math.inf, math.nan, 0.0])),
-                 min_size=360, max_size=360),
+        hs.builds(_any_360_ranges, hs.integers(0, 2**64 - 1)),
         min_size=1, max_size=8,
     ),
     side=hs.sampled_from(["right", "left"]),
 )
-def test_paper_strategies_are_the_paper_on_any_scans(ranges: list[list[float]], side: str) -> None:
+def test_paper_strategies_are_the_paper_on_any_scans(ranges: list[np.ndarray], side: str) -> None:
     a = DVWController(DVWParams(side=side))
     b = plus(st.PAPER, DVWParams(side=side))
     for r in ranges:
