@@ -347,7 +347,9 @@ def test_kernel_variants_agree_bit_for_bit() -> None:
 
 @njit(cache=False)
 def _compiled_caller(segments, circles, ox, oy, yaw, out):  # type: ignore[no-untyped-def]
-    cast_ranges(segments, circles, ox, oy, yaw, -math.pi, math.pi / 180.0, 360, 5.0, out)
+    # The beam count as a run-time int: a literal 360 would make numba compile the kernel
+    # (and beam_directions) once more, for the constant.
+    cast_ranges(segments, circles, ox, oy, yaw, -math.pi, math.pi / 180.0, out.shape[0], 5.0, out)
     return out.min()
 
 
