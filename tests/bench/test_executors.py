@@ -7,17 +7,22 @@ the serial, process-pool and Dask executors and compares their results.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 
 import pytest
 
+from wallfollow.bench import engine
 from wallfollow.bench.engine import EpisodeOutcome, EpisodeRecord, run_spec_with
 from wallfollow.bench.executors import (
     DASK_TASKS_PER_THREAD,
+    PLAIN_LOOP_COST,
     DaskEpisodeExecutor,
     ProcessPoolEpisodeExecutor,
     SerialExecutor,
     dask_batches,
+    expected_cost,
+    longest_first,
     make_executor,
     map_episodes,
     run_batch,
@@ -116,3 +121,65 @@ def test_unreachable_scheduler_is_a_config_error() -> None:
     with pytest.raises(ConfigError) as info:
         DaskEpisodeExecutor.connect("tcp://127.0.0.1:9", timeout_s=1.0)
     assert info.value.field == "scheduler" and "could not reach" in str(info.value)
+
+
+def pid_runner(spec: EpisodeSpec) -> EpisodeRecord:
+    """Records the worker process that ran ``spec``."""
+    return EpisodeRecord(spec=spec, metrics={"pid": os.getpid()}, steps=1)
+
+
+def _pids(executor: ProcessPoolEpisodeExecutor, specs: tuple[EpisodeSpec, ...]) -> set[int]:
+    return {r.metrics["pid"] for r in map_episodes(specs, executor, runner=pid_runner) if r.metrics}
+
+
+def test_the_pool_serves_later_calls_until_new_code_is_warmed_up_or_close(monkeypatch) -> None:
+    specs = build_grid(["good"], ["dvw"], ["paper-sim"], list(range(8)), duration_s=1.0)
+    before = set(multiprocessing.active_children())
+    with ProcessPoolEpisodeExecutor(2) as executor:
+        first = _pids(executor, specs)
+        workers = set(multiprocessing.active_children()) - before
+        assert len(workers) == 2 and first <= {p.pid for p in workers}
+        assert _pids(executor, specs) <= {p.pid for p in workers}  # the same workers
+        monkeypatch.setattr(engine, "_WARMED", set(engine._WARMED))
+        engine.warm_up(build_grid(["good"], ["fuzzy"], ["paper-sim"], [0], duration_s=1.0), _episode)
+        third = _pids(executor, specs)  # forked again: the new code is in this process only
+        assert third and third.isdisjoint(p.pid for p in workers)
+        assert not any(p.is_alive() for p in workers)
+        workers = {p for p in multiprocessing.active_children() if p.pid in third}
+    assert workers and not any(p.is_alive() for p in workers)  # close ended them
+
+
+def test_after_a_worker_died_the_next_call_gets_a_new_pool() -> None:
+    with ProcessPoolEpisodeExecutor(2) as executor:
+        assert any(not r.ok for r in map_episodes(_grid(), executor, runner=dying_runner))
+        records = list(map_episodes(_grid(), executor, runner=catching_runner))
+    assert sorted(r.spec.index for r in records if r.ok) == [0, 1, 2]
+
+
+def test_warm_up_runs_each_controller_once_per_process(monkeypatch) -> None:
+    monkeypatch.setattr(engine, "_WARMED", set())
+    ran: list[str] = []
+
+    def episode(spec: EpisodeSpec) -> None:
+        ran.append(spec.controller)
+
+    grid = build_grid(["good"], ["dvw", "fuzzy"], ["paper-sim"], [0, 1], duration_s=1.0)
+    engine.warm_up(grid, episode)
+    assert ran == ["dvw", "fuzzy"] and engine.warmed_up() == 2
+    engine.warm_up(grid, episode)
+    assert ran == ["dvw", "fuzzy"]  # loaded already
+    engine.warm_up(grid, _episode)  # another episode function warms up on its own
+    assert engine.warmed_up() == 4
+
+
+def test_the_pool_takes_the_longest_episodes_first() -> None:
+    grid = build_grid(["a", "b"], ["dvw", "dvw-plus", "fuzzy"], ["paper-sim"], [0, 1], duration_s=10.0)
+    longer = build_grid(["a"], ["dvw"], ["paper-sim"], [0], duration_s=30.0)
+    order = longest_first([*grid, *longer])
+    assert [s.controller for s in order[:4]] == ["dvw-plus"] * 4  # the Python loop's
+    assert [s.index for s in order[:4]] == [2, 3, 8, 9]  # ties in grid order
+    assert order[4] is longer[0]
+    assert expected_cost(grid[2]) == PLAIN_LOOP_COST * expected_cost(grid[0])
+    assert sorted(order, key=lambda s: (s.duration_s, s.index)) == sorted(
+        [*grid, *longer], key=lambda s: (s.duration_s, s.index)
+    )

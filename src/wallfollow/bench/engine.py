@@ -34,6 +34,7 @@ __all__ = [
     "run_spec",
     "run_spec_with",
     "warm_up",
+    "warmed_up",
 ]
 
 #: Gaussian range noise (metres, 1 sigma) the bench gives a profile whose lidar has
@@ -208,8 +209,13 @@ def run_episode_spec(spec: EpisodeSpec) -> EpisodeOutcome:
     return episode_outcome(run(resolve_spec(spec)))
 
 
+#: The (episode function, controller) pairs ``warm_up`` has run in this process.
+_WARMED: set[tuple[Callable[[Any], Any], str]] = set()
+
+
 def warm_up(specs: Sequence[Any], episode_fn: Callable[[Any], Any] | None = None) -> None:
-    """Run one control step of each distinct controller in ``specs`` here, now.
+    """Run one control step of each distinct controller in ``specs`` here, now, unless
+    this process has run it before (for the same ``episode_fn``).
 
     ``specs`` are ``EpisodeSpec``s, or any frozen dataclasses with ``controller``,
     ``profile``, ``range_noise_sigma_m`` and ``duration_s`` fields when ``episode_fn``
@@ -218,21 +224,30 @@ def warm_up(specs: Sequence[Any], episode_fn: Callable[[Any], Any] | None = None
     This compiles the numba code the episodes use (the compiled episode of each
     controller kind, the ray caster) once in this process and writes numba's on-disk cache, before the workers
     start: forked pool workers inherit the compiled code, spawned ones (Dask) load it
-    from the cache, instead of every worker compiling the same functions at once.
+    from the cache, instead of every worker compiling the same functions at once. A
+    second call for the same controllers costs nothing: the code stays loaded, and a
+    warm-up episode costs the parent as much as a short real one (tens of ms for the
+    Python loop), on every sweep of a study or a repeated benchmark.
     Errors are ignored here; the real episode reports them.
     """
-    seen: set[str] = set()
+    fn = episode_fn or run_episode_spec
     for spec in specs:
-        if spec.controller in seen:
+        if (fn, spec.controller) in _WARMED:
             continue
-        seen.add(spec.controller)
+        _WARMED.add((fn, spec.controller))
         try:
             from ..runs.profiles import get_profile
 
             step_s = get_profile(spec.profile).dt_s
-            (episode_fn or run_episode_spec)(dataclasses.replace(spec, duration_s=step_s))
+            fn(dataclasses.replace(spec, duration_s=step_s))
         except Exception:  # noqa: BLE001 - the episode itself will report it
             pass
+
+
+def warmed_up() -> int:
+    """How many (episode function, controller) pairs ``warm_up`` has run in this process:
+    a pool forked at a lower count lacks the code of the later ones."""
+    return len(_WARMED)
 
 
 def run_spec(spec: EpisodeSpec) -> EpisodeRecord:

@@ -9,7 +9,8 @@ controller), so the results are identical whichever executor ran them once sorte
 
 * ``SerialExecutor``: a plain loop, for ``--jobs 1`` and for debugging.
 * ``ProcessPoolEpisodeExecutor``: the standard library's
-  ``concurrent.futures.ProcessPoolExecutor`` (``--jobs J``, default all cores).
+  ``concurrent.futures.ProcessPoolExecutor`` (``--jobs J``, default all cores), kept
+  between calls until ``close``.
 * ``DaskEpisodeExecutor``: a ``distributed.Client`` on an existing scheduler
   (``--scheduler tcp://host:8786``), or on a ``LocalCluster`` bound to 127.0.0.1
   (``--scheduler local``). Workers of a remote cluster need wallfollow installed, and
@@ -39,17 +40,19 @@ import signal
 import sys
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures.process import BrokenProcessPool
 from types import TracebackType
 from typing import Any
 
 from ..errors import ConfigError
-from .engine import EpisodeRecord, run_spec, warm_up
+from .engine import EpisodeRecord, run_spec, warm_up, warmed_up
 from .grid import EpisodeSpec
 
 __all__ = [
     "DASK_TASKS_PER_THREAD",
     "DaskEpisodeExecutor",
     "EpisodeExecutor",
+    "PLAIN_LOOP_COST",
     "ProcessPoolEpisodeExecutor",
     "ProgressCallback",
     "Runner",
@@ -57,6 +60,8 @@ __all__ = [
     "default_jobs",
     "dask_batches",
     "die_with_parent",
+    "expected_cost",
+    "longest_first",
     "make_executor",
     "map_episodes",
     "run_batch",
@@ -147,11 +152,41 @@ def _pool_context() -> Any:
     return multiprocessing.get_context()
 
 
+#: A Python-loop episode (``dvw-plus``, a fault, any controller without a compiled
+#: episode) costs about this many compiled episodes of the same length: in the default
+#: bench grid dvw-plus takes ~250 ms for 200 steps, a compiled one 8-50 ms.
+PLAIN_LOOP_COST = 20.0
+
+
+def expected_cost(spec: EpisodeSpec) -> float:
+    """A rough relative cost of ``spec``, to order the pool's queue (never its results):
+    simulated seconds, times ``PLAIN_LOOP_COST`` for a controller the Python loop runs."""
+    from ..runs.spec import COMPILED_CONTROLLERS
+
+    return spec.duration_s * (1.0 if spec.controller in COMPILED_CONTROLLERS else PLAIN_LOOP_COST)
+
+
+def longest_first(specs: Sequence[EpisodeSpec]) -> list[EpisodeSpec]:
+    """``specs`` by ``expected_cost``, the most expensive first (ties in grid order).
+
+    Workers take the queue in this order, so the long episodes start early and the short
+    ones fill the gaps at the end (longest processing time first): in grid order, a
+    long episode near the end of the grid runs on one worker while the others are idle.
+    """
+    return sorted(specs, key=expected_cost, reverse=True)
+
+
 class ProcessPoolEpisodeExecutor(EpisodeExecutor):
     """``concurrent.futures.ProcessPoolExecutor`` with ``jobs`` worker processes.
 
-    The pool is created per ``imap_unordered`` call and shut down when the iteration
-    ends; when it is abandoned or interrupted the workers are ended first (pending
+    The pool starts on the first ``imap_unordered`` call and serves the later ones (a
+    study's trials, a repeated benchmark) until ``close``: starting and ending workers
+    costs the parent tens of milliseconds per sweep, as much as a few episodes. A call
+    that needs code ``warm_up`` loaded after the pool forked (another controller)
+    starts a new pool, whose workers inherit it; so does a call after a worker died.
+    The episodes go to the workers longest first (``longest_first``).
+
+    When an iteration is abandoned or interrupted the workers are ended (pending
     episodes are cancelled, running ones stopped), so an interrupted benchmark leaves no
     workers behind and does not wait for the episodes that were running. Workers die
     with this process (``die_with_parent``).
@@ -162,30 +197,55 @@ class ProcessPoolEpisodeExecutor(EpisodeExecutor):
     def __init__(self, jobs: int | None = None) -> None:
         self.jobs = _check_jobs(default_jobs() if jobs is None else jobs)
         self.description = f"process pool, {self.jobs} worker{'s' if self.jobs != 1 else ''}"
+        self._pool: cf.ProcessPoolExecutor | None = None
+        self._pool_size = 0
+        self._pool_warmed = -1  # ``warmed_up()`` when the pool forked
+        self._workers: set[Any] = set()
+
+    def _pool_for(self, n_specs: int) -> cf.ProcessPoolExecutor:
+        """The running pool, or a new one when there is none, when it lacks code loaded
+        since it forked, or when it has fewer workers than ``n_specs`` could use."""
+        size = min(self.jobs, n_specs)
+        if self._pool is not None and (self._pool_warmed != warmed_up() or self._pool_size < size):
+            self.close()
+        if self._pool is None:
+            before = set(multiprocessing.active_children())
+            self._pool = cf.ProcessPoolExecutor(
+                max_workers=size,
+                mp_context=_pool_context(),
+                initializer=die_with_parent,
+                initargs=(os.getpid(),),
+            )
+            self._pool.submit(int).result()  # forks the workers now, to know which they are
+            self._workers = set(multiprocessing.active_children()) - before
+            self._pool_size, self._pool_warmed = size, warmed_up()
+        return self._pool
 
     def imap_unordered(self, runner: Runner, specs: Sequence[EpisodeSpec]) -> Iterator[EpisodeRecord]:
         if not specs:
             return
-        before = set(multiprocessing.active_children())
-        pool = cf.ProcessPoolExecutor(
-            max_workers=min(self.jobs, len(specs)),
-            mp_context=_pool_context(),
-            initializer=die_with_parent,
-            initargs=(os.getpid(),),
-        )
+        pool = self._pool_for(len(specs))
+        broken = False
         try:
-            futures = {pool.submit(runner, spec): spec for spec in specs}
+            futures = {pool.submit(runner, spec): spec for spec in longest_first(specs)}
             for fut in cf.as_completed(futures):
                 try:
                     yield fut.result()
                 except Exception as exc:  # noqa: BLE001 - e.g. BrokenProcessPool
+                    broken = broken or isinstance(exc, BrokenProcessPool)
                     yield EpisodeRecord.failure(futures[fut], exc)
         except BaseException:
             # Interrupted or abandoned: stop the running episodes instead of waiting.
-            for worker in set(multiprocessing.active_children()) - before:
+            for worker in self._workers:
                 worker.terminate()
+            self.close()
             raise
-        finally:
+        if broken:
+            self.close()
+
+    def close(self) -> None:
+        if self._pool is not None:
+            pool, self._pool, self._workers = self._pool, None, set()
             pool.shutdown(wait=True, cancel_futures=True)
 
 
