@@ -53,7 +53,7 @@ def _assert_identical(got: Trace, want: Trace) -> None:
 @pytest.mark.parametrize("can_fork", [True, False])
 def test_pooled_traces_are_the_serial_traces(monkeypatch, can_fork: bool) -> None:
     eps = _episodes()
-    monkeypatch.setattr(compiled, "TASK_STEPS", 25)  # several episodes per task, many tasks
+    monkeypatch.setattr(compiled, "MIN_TASK_STEPS", 25)  # several episodes per task, many tasks
     monkeypatch.setattr(compiled, "_CAN_FORK", can_fork)
     pooled = compiled.run_fast_many(eps, jobs=2)
     serial = [ep.run() for ep in eps]
@@ -64,21 +64,25 @@ def test_pooled_traces_are_the_serial_traces(monkeypatch, can_fork: bool) -> Non
     assert len({len(t) for t in pooled}) > 1
 
 
-def test_tasks_are_runs_of_consecutive_episodes(monkeypatch) -> None:
+def test_tasks_are_runs_of_consecutive_episodes_each_a_share_of_what_is_left(monkeypatch) -> None:
     eps = _episodes() * 6  # 42 episodes of 10 to 52 steps
-    steps = np.cumsum([compiled.num_steps(ep.duration_s, ep.dt_s) for ep in eps])
+    steps = [compiled.num_steps(ep.duration_s, ep.dt_s) for ep in eps]
+    monkeypatch.setattr(compiled, "MIN_TASK_STEPS", 40)
     for workers in (1, 2, 3):
         tasks = compiled._tasks(eps, workers)
-        assert [ep for task in tasks for ep in task] == eps
-        assert len(tasks) >= compiled.TASKS_PER_WORKER * workers
-        per_task = steps[-1] // (compiled.TASKS_PER_WORKER * workers)
-        end = 0
-        for k, task in enumerate(tasks[:-1], start=1):
-            end += len(task)
-            # Each task ends with the episode that takes the total to k * per_task.
-            assert steps[end - 1] >= k * per_task
-            assert end == 1 or steps[end - 2] < k * per_task
-    assert compiled._tasks([eps[0]] * 3, 4) == [(eps[0],)] * 3  # fewer episodes than wanted
-    monkeypatch.setattr(compiled, "TASK_STEPS", 100)  # below total / TASKS_PER_WORKER
+        assert [i for task in tasks for i in task] == list(range(len(eps)))
+        left = sum(steps)
+        for task in tasks[:-1]:
+            want = max(40, left // (compiled.TASKS_PER_WORKER * workers))
+            # Each task ends with the episode that takes it to its share of what is left.
+            assert sum(steps[i] for i in task) >= want > sum(steps[i] for i in task[:-1])
+            left -= sum(steps[i] for i in task)
+        sizes = [sum(steps[i] for i in task) for task in tasks]
+        assert sizes[0] > 2 * sizes[-2]  # large first, small last
+        assert len(tasks) > compiled.TASKS_PER_WORKER * workers
+    assert compiled._tasks([eps[0]] * 3, 4) == [range(0, 3)]  # 30 steps: one task is enough
+    monkeypatch.setattr(compiled, "MIN_TASK_STEPS", 1)
+    assert compiled._tasks([eps[0]] * 3, 4) == [range(0, 1), range(1, 2), range(2, 3)]
+    monkeypatch.setattr(compiled, "MIN_TASK_STEPS", 300)  # above every share (2000 / 8 at most)
     many = [compiled.FastEpisode(**{**vars(eps[0]), "duration_s": 1.0}) for _ in range(200)]
-    assert [len(t) for t in compiled._tasks(many, 1)] == [10] * 20  # 10-step episodes
+    assert [len(t) for t in compiled._tasks(many, 4)] == [30] * 6 + [20]  # 10-step episodes

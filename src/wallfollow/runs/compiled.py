@@ -94,8 +94,8 @@ __all__ = [
     "COMPILED_CONTROLLERS",
     "JITABLE",
     "SOURCE_FILES",
+    "MIN_TASK_STEPS",
     "TASKS_PER_WORKER",
-    "TASK_STEPS",
     "FastEpisode",
     "compiled_episode",
     "run_compiled",
@@ -711,22 +711,28 @@ class FastEpisode:
         )
 
 
-#: A pool task runs episodes of at least this many steps in all (a task costs the parent
-#: and the worker a fraction of a millisecond; 20,000 steps are ~30 ms of work).
-TASK_STEPS = 20_000
-#: ... and each worker gets at least this many tasks, so that they finish together.
-TASKS_PER_WORKER = 4
+#: Each pool task takes this share, 1 / (TASKS_PER_WORKER * workers), of the steps not
+#: yet given out (guided self-scheduling): the first tasks are large, so there are few,
+#: and the last are small, so that the workers finish within a small task of each other
+#: even when episodes end early (a lap) or a worker is slowed down.
+TASKS_PER_WORKER = 2
+#: ... and runs episodes of at least this many steps in all: a task costs the parent and
+#: the worker a fraction of a millisecond, 2,000 steps are ~20 ms of work on scene1.
+MIN_TASK_STEPS = 2_000
 
 # Traces come back through memory the workers share with the parent: a pipe moves only
 # ~100-300 MB/s between processes (multiprocessing reads it in 64 kB pieces and copies
 # each result three times), and a trace is ~170 bytes per step, so at 600k steps/s per
-# worker the pipe, not the simulation, would set the pace. The parent maps one buffer
-# per task before the workers fork (``_SHARED``, by call); a worker writes each trace's
-# columns into its task's buffer and sends back only the rest; the parent's traces are
-# read-only views of the buffers. Where processes cannot fork, the columns travel
-# through the pipe as two arrays per trace (``_packed``), still ~10x cheaper to pickle
-# than 21 separate ones.
-_SHARED: dict[int, list[mmap.mmap]] = {}
+# worker the pipe, not the simulation, would set the pace. Before the workers fork, the
+# parent maps one buffer per task and files it with the episodes under the call
+# (``_SHARED``); a task is then only its call, its index and its episodes' range, and
+# the workers run the parent's own episodes (their worlds with the grids built already)
+# instead of unpickled copies. A worker writes each trace's columns into its task's
+# buffer and sends back only the rest; the parent's traces are read-only views of the
+# buffers. Where processes cannot fork, the episodes travel pickled and the columns
+# come back through the pipe as two arrays per trace (``_packed``), still ~10x cheaper
+# to pickle than 21 separate ones.
+_SHARED: dict[int, tuple[list[FastEpisode], list[mmap.mmap]]] = {}
 _CAN_FORK = "fork" in multiprocessing.get_all_start_methods()
 _NUM_FLOAT = len(FLOAT_COLUMNS)
 _NUM_INT = len(INT_COLUMNS)
@@ -765,14 +771,14 @@ def _trace_of(floats: np.ndarray, ints: np.ndarray, meta: dict[str, Any]) -> Tra
     return tr
 
 
-def _run_task_shared(
-    call: int, index: int, specs: tuple[FastEpisode, ...]
-) -> list[tuple[int, dict[str, Any]]]:
-    """Run ``specs``; write their columns into buffer ``index`` of call ``call``."""
-    buf = _SHARED[call][index]
+def _run_task_shared(call: int, index: int, start: int, stop: int) -> list[tuple[int, dict[str, Any]]]:
+    """Run episodes ``start:stop`` of call ``call``; write their columns into its buffer
+    ``index``."""
+    episodes, buffers = _SHARED[call]
+    buf = buffers[index]
     offset = 0
     done = []
-    for spec in specs:
+    for spec in episodes[start:stop]:
         tr = spec.run()
         n = len(tr)
         floats, ints = _column_blocks(buf, offset, n)
@@ -794,24 +800,25 @@ def _run_task_piped(specs: tuple[FastEpisode, ...]) -> list[_Packed]:
     return out
 
 
-def _tasks(episodes: list[FastEpisode], workers: int) -> list[tuple[FastEpisode, ...]]:
-    """Consecutive runs of episodes: task ``k`` ends with the episode whose steps take
-    the running total to ``k * per_task`` or beyond, ``per_task`` being ``TASK_STEPS`` or
-    less, so that each worker gets ``TASKS_PER_WORKER`` tasks or more where the episodes
-    are short enough. Episodes sharing a world send it once per task (pickle keeps one
-    copy of an object it meets twice)."""
+def _tasks(episodes: list[FastEpisode], workers: int) -> list[range]:
+    """Consecutive runs of episodes, as index ranges: each ends with the episode whose
+    steps take it to its share of the steps still to give out (``TASKS_PER_WORKER``), or
+    to ``MIN_TASK_STEPS`` when that is more; the steps are each episode's limit
+    (``duration_s``)."""
     steps = [num_steps(ep.duration_s, ep.dt_s) for ep in episodes]
-    per_task = max(1, min(TASK_STEPS, sum(steps) // (TASKS_PER_WORKER * workers)))
-    tasks: list[tuple[FastEpisode, ...]] = []
+    left = sum(steps)
+    tasks: list[range] = []
     start = 0
     total = 0
+    want = max(MIN_TASK_STEPS, left // (TASKS_PER_WORKER * workers))
     for i, n in enumerate(steps):
         total += n
-        if total >= (len(tasks) + 1) * per_task:
-            tasks.append(tuple(episodes[start : i + 1]))
-            start = i + 1
+        if total >= want:
+            tasks.append(range(start, i + 1))
+            start, left, total = i + 1, left - total, 0
+            want = max(MIN_TASK_STEPS, left // (TASKS_PER_WORKER * workers))
     if start < len(episodes):
-        tasks.append(tuple(episodes[start:]))
+        tasks.append(range(start, len(episodes)))
     return tasks
 
 
@@ -827,9 +834,10 @@ def run_fast_many(episodes: Sequence[FastEpisode], jobs: int | None = None) -> l
     ``jobs=1`` runs them in this process; ``None`` uses ``os.cpu_count()``. One control
     step of the first episode runs here first, so that numba compiles the episode (or
     loads it from its cache) once, in this process, and forked workers inherit it
-    instead of each loading it again. Each task is a run of consecutive episodes (``TASK_STEPS``), and the
-    traces' columns come back through shared memory: the returned traces' columns are
-    read-only views of it. Each episode seeds its own generator from
+    instead of each loading it again. Each task is a run of consecutive episodes, the
+    later ones shorter (``TASKS_PER_WORKER``, ``MIN_TASK_STEPS``), and the traces' columns
+    come back through shared memory: the returned traces' columns are read-only views
+    of it. Each episode seeds its own generator from
     ``FastEpisode.seed``, so the result does not depend on ``jobs``.
     """
     episodes = list(episodes)
@@ -849,18 +857,23 @@ def run_fast_many(episodes: Sequence[FastEpisode], jobs: int | None = None) -> l
     workers = min(jobs, len(tasks))
     if not _CAN_FORK:
         with ProcessPoolExecutor(max_workers=workers, initializer=_load, initargs=(episodes[0],)) as pool:
-            return [_trace_of(*p) for done in pool.map(_run_task_piped, tasks) for p in done]
+            runs = [tuple(episodes[t.start : t.stop]) for t in tasks]
+            return [_trace_of(*p) for done in pool.map(_run_task_piped, runs) for p in done]
     call = id(tasks)  # unique while this call runs: it holds ``tasks``
-    buffers = [mmap.mmap(-1, max(1, sum(_capacity(ep) for ep in task))) for task in tasks]
-    _SHARED[call] = buffers  # before the pool forks its workers, which inherit it
+    sizes = [sum(_capacity(ep) for ep in episodes[t.start : t.stop]) for t in tasks]
+    buffers = [mmap.mmap(-1, max(1, size)) for size in sizes]
+    _SHARED[call] = (episodes, buffers)  # before the pool forks its workers, which inherit it
     try:
         context = multiprocessing.get_context("fork")
         with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            results = pool.map(_run_task_shared, [call] * len(tasks), range(len(tasks)), tasks)
+            results = pool.map(
+                _run_task_shared, [call] * len(tasks), range(len(tasks)),
+                [t.start for t in tasks], [t.stop for t in tasks],
+            )  # fmt: skip
             traces = []
             for buf, task, done in zip(buffers, tasks, results, strict=True):
                 offset = 0
-                for ep, (n, meta) in zip(task, done, strict=True):
+                for ep, (n, meta) in zip(episodes[task.start : task.stop], done, strict=True):
                     traces.append(_trace_of(*_column_blocks(buf, offset, n), meta))
                     offset += _capacity(ep)
             return traces
