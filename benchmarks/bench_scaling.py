@@ -11,7 +11,10 @@ Run: ``.venv/bin/python benchmarks/bench_scaling.py [--max-workers N] [--repeats
 * **bench pool**: ``map_episodes`` of a bench grid (scene1, u_turn, corridor x every
   controller x 2 seeds, paper-sim, ``--bench-duration-s``) on ``SerialExecutor`` (1) and
   ``ProcessPoolEpisodeExecutor(k)``; ``engine.warm_up`` runs once before any timing, as
-  numba's one-time loading is not what scales.
+  numba's one-time loading is not what scales. An executor keeps its pool between
+  calls (a study's trials reuse it), so the first call, which starts the pool, is timed
+  apart ("1st call s", as one ``wallfollow bench`` run pays it) and the medians are
+  of the later calls.
 * **bench dask**: the same grid on ``DaskEpisodeExecutor.local(k)`` (a LocalCluster of
   k single-threaded worker processes), started once per k and not timed, ``warm_up``
   run on every worker; the ratio is against the serial run. Skipped without
@@ -32,6 +35,7 @@ parallel overhead, whatever the wall clock says.
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import resource
 import statistics
@@ -86,7 +90,17 @@ def _timed(run: Callable[[], tuple[int, int]], workers_cpu: Callable[[], float])
 
 
 def _children_cpu_s() -> float:
-    return _cpu_s(resource.RUSAGE_CHILDREN)
+    """CPU seconds of this process's children: the reaped ones (``RUSAGE_CHILDREN``) and
+    the live ones, from ``/proc`` (a kept pool's workers stay alive between calls)."""
+    live = 0.0
+    for child in multiprocessing.active_children():
+        try:
+            with open(f"/proc/{child.pid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:  # not Linux, or reaped in between (then counted as reaped)
+            continue
+        live += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime, stime
+    return _cpu_s(resource.RUSAGE_CHILDREN) + live
 
 
 def _curve(
@@ -109,19 +123,24 @@ def _curve(
     }  # fmt: skip
 
 
-def _print_curve(title: str, curve: dict[int, Sample], base: float) -> float | None:
+def _print_curve(
+    title: str, curve: dict[int, Sample], base: float, first: dict[int, float] | None = None
+) -> float | None:
     """The curve's table; CPU ms per episode in this process and in the workers (for
-    1 worker: the serial run, all in this process)."""
+    1 worker: the serial run, all in this process); ``first``: the wall seconds of each
+    count's first call, when it is timed apart, and its ratio to one worker."""
     print(title)
+    extra = f" {'1st call s':>10} {'1st x 1':>7}" if first else ""
     print(
         f"  {'workers':>7} {'wall s':>8} {'steps/s':>11} {'x 1 worker':>10} {'CPUs busy':>9} "
-        f"{'parent ms/ep':>12} {'workers ms/ep':>13}"
+        f"{'parent ms/ep':>12} {'workers ms/ep':>13}{extra}"
     )
     for k, (wall, steps, episodes, parent, workers) in curve.items():
+        extra = f" {first[k]:10.3f} {base / first[k]:7.2f}" if first else ""
         print(
             f"  {k:>7} {wall:8.3f} {steps / wall:11,.0f} {base / wall:10.2f} "
             f"{(parent + workers) / wall:9.2f} {1e3 * parent / episodes:12.3f} "
-            f"{1e3 * workers / episodes:13.3f}"
+            f"{1e3 * workers / episodes:13.3f}{extra}"
         )
     return base / curve[2][0] if 2 in curve else None
 
@@ -175,11 +194,15 @@ def main(argv: list[str] | None = None) -> int:
     warm_up(grid)
     executors: dict[int, EpisodeExecutor] = {1: SerialExecutor()}
     executors.update({k: ProcessPoolEpisodeExecutor(k) for k in counts[1:]})
+    first = {k: _timed(lambda e=e: _bench_run(e, grid), _children_cpu_s)[0] for k, e in executors.items()}
     bench = _curve({k: (lambda e=e: _bench_run(e, grid)) for k, e in executors.items()}, args.repeats)
+    for ex in executors.values():
+        ex.close()
     serial_s = bench[1][0]
     ratios["bench pool"] = _print_curve(
         f"bench, process pool: {len(grid)} episodes ({', '.join(BENCH_WORLDS)} x every controller "
-        f"x 2 seeds, <= {args.bench_duration_s:g} s); 1 = serial", bench, serial_s,
+        f"x 2 seeds, <= {args.bench_duration_s:g} s); 1 = serial; 1st call: the pool starts",
+        bench, serial_s, first,
     )  # fmt: skip
 
     if not args.no_dask:
