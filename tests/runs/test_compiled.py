@@ -153,7 +153,8 @@ def test_a_turn_rate_limit_matches_the_plain_loop():
     assert_same(f, p)
 
 
-def test_run_fast_many_is_ordered_and_independent_of_jobs():
+def test_run_fast_many_is_ordered_and_independent_of_jobs(monkeypatch):
+    monkeypatch.setattr(compiled, "MIN_TASK_STEPS", 1)  # a task per episode: the pool runs
     world = load_world("scene1")
     eps = [
         compiled.FastEpisode(world, RobotParams(), NOISY_LIDAR, DVWParams(), duration_s=3.0, seed=s)

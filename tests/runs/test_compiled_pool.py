@@ -5,6 +5,8 @@ shared memory (or, where processes cannot fork, through the pipe), the same trac
 from __future__ import annotations
 
 import gc
+import multiprocessing
+import time
 
 import numpy as np
 import pytest
@@ -62,6 +64,16 @@ def test_pooled_traces_are_the_serial_traces(monkeypatch, can_fork: bool) -> Non
     for got, want in zip(pooled, serial, strict=True):
         _assert_identical(got, want)
     assert len({len(t) for t in pooled}) > 1
+
+
+def test_the_workers_end_after_the_call_without_being_waited_for(monkeypatch) -> None:
+    monkeypatch.setattr(compiled, "MIN_TASK_STEPS", 1)
+    before = set(multiprocessing.active_children())
+    compiled.run_fast_many(_episodes()[:3], jobs=2)
+    deadline = time.monotonic() + 30.0
+    while set(multiprocessing.active_children()) - before and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not set(multiprocessing.active_children()) - before
 
 
 def test_tasks_are_runs_of_consecutive_episodes_each_a_share_of_what_is_left(monkeypatch) -> None:

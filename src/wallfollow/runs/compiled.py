@@ -852,8 +852,10 @@ def run_fast_many(episodes: Sequence[FastEpisode], jobs: int | None = None) -> l
         return []
     if jobs == 1 or len(episodes) == 1:
         return [ep.run() for ep in episodes]
-    _load(episodes[0])
     tasks = _tasks(episodes, min(jobs, len(episodes)))
+    if len(tasks) == 1:  # too few steps to share out: a worker would only add its start
+        return [ep.run() for ep in episodes]
+    _load(episodes[0])
     workers = min(jobs, len(tasks))
     if not _CAN_FORK:
         with ProcessPoolExecutor(max_workers=workers, initializer=_load, initargs=(episodes[0],)) as pool:
@@ -865,7 +867,8 @@ def run_fast_many(episodes: Sequence[FastEpisode], jobs: int | None = None) -> l
     _SHARED[call] = (episodes, buffers)  # before the pool forks its workers, which inherit it
     try:
         context = multiprocessing.get_context("fork")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+        try:
             results = pool.map(
                 _run_task_shared, [call] * len(tasks), range(len(tasks)),
                 [t.start for t in tasks], [t.stop for t in tasks],
@@ -876,6 +879,13 @@ def run_fast_many(episodes: Sequence[FastEpisode], jobs: int | None = None) -> l
                 for ep, (n, meta) in zip(episodes[task.start : task.stop], done, strict=True):
                     traces.append(_trace_of(*_column_blocks(buf, offset, n), meta))
                     offset += _capacity(ep)
-            return traces
+        except BaseException:
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+        # The workers end after this returns: nothing of theirs is needed any more, and
+        # waiting for them to exit (each unmaps a copy of this process's address space)
+        # took 10-50 ms, as long as a few episodes.
+        pool.shutdown(wait=False)
+        return traces
     finally:
         del _SHARED[call]
