@@ -84,10 +84,17 @@ def test_a_runner_that_raises_fails_only_its_spec(executor) -> None:
 def test_a_dask_task_is_a_run_of_specs_and_a_raising_runner_fails_only_its_spec() -> None:
     specs = build_grid(["good"], ["dvw"], ["paper-sim"], list(range(50)), duration_s=1.0)
     batches = dask_batches(specs, 2)
-    assert [s for b in batches for s in b] == list(specs)  # all of them, in order
-    assert len(batches) == 2 * DASK_TASKS_PER_THREAD and {len(b) for b in batches} <= {7, 1}
+    assert sorted(s.index for b in batches for s in b) == list(range(50))  # each once
+    assert all(list(b) == sorted(b, key=lambda s: s.index) for b in batches)  # grid order
+    assert len(batches) == 2 * DASK_TASKS_PER_THREAD and sorted(len(b) for b in batches) == [6] * 6 + [7] * 2
     assert dask_batches(specs[:3], 2) == [(s,) for s in specs[:3]]  # fewer specs than tasks
     assert dask_batches(specs[:3], 0) == [(s,) for s in specs[:3]]  # no workers yet
+    # The long episodes (the Python loop's, next to each other in the grid) spread out.
+    grid = build_grid(["a", "b", "c"], ["dvw", "dvw-plus", "fuzzy"], ["paper-sim"], [0, 1], duration_s=1.0)
+    batches = dask_batches(grid, 2)
+    assert [sum(s.controller == "dvw-plus" for s in b) for b in batches] == [1] * 6 + [0] * 2
+    costs = [sum(expected_cost(s) for s in b) for b in batches]
+    assert max(costs) - min(costs) <= PLAIN_LOOP_COST
     records = run_batch(raising_runner, _grid())
     assert [r.spec.index for r in records] == list(range(6))
     assert [r.spec.index for r in records if not r.ok] == [1, 3, 4, 5]

@@ -31,8 +31,8 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import ctypes
+import heapq
 import logging
-import math
 import multiprocessing
 import os
 import re
@@ -266,10 +266,21 @@ DASK_TASKS_PER_THREAD = 4
 
 
 def dask_batches(specs: Sequence[EpisodeSpec], threads: int) -> list[tuple[EpisodeSpec, ...]]:
-    """``specs`` in consecutive runs, ``DASK_TASKS_PER_THREAD`` runs per worker thread
-    (``threads``; fewer when there are fewer specs), one Dask task each."""
-    size = max(1, math.ceil(len(specs) / (DASK_TASKS_PER_THREAD * max(1, threads))))
-    return [tuple(specs[i : i + size]) for i in range(0, len(specs), size)]
+    """``specs`` in ``DASK_TASKS_PER_THREAD`` batches per worker thread (``threads``;
+    fewer when there are fewer specs), one Dask task each, of about equal
+    ``expected_cost``: each spec, longest first, joins the batch with the least cost so
+    far (fewest specs on a tie). Consecutive runs of the grid would put its long
+    episodes (one controller's, next to each other) into a few batches, which then end
+    last; within a batch the specs keep grid order."""
+    n = min(len(specs), DASK_TASKS_PER_THREAD * max(1, threads))
+    batches: list[list[EpisodeSpec]] = [[] for _ in range(n)]
+    heap = [(0.0, 0, j) for j in range(n)]  # (cost, specs, batch)
+    for spec in longest_first(specs):
+        cost, count, j = heapq.heappop(heap)
+        batches[j].append(spec)
+        heapq.heappush(heap, (cost + expected_cost(spec), count + 1, j))
+    order = {id(spec): k for k, spec in enumerate(specs)}
+    return [tuple(sorted(b, key=lambda spec: order[id(spec)])) for b in batches]
 
 
 def run_batch(runner: Runner, specs: Sequence[EpisodeSpec]) -> list[EpisodeRecord]:
@@ -292,7 +303,8 @@ class DaskEpisodeExecutor(EpisodeExecutor):
     loopback interface; or pass a ``Client`` you manage yourself (it is then left open
     by ``close``). Each worker runs one episode at a time (one thread per worker
     process), because the episodes are CPU-bound Python and numba code; a task is a
-    run of episodes (``dask_batches``, ``run_batch``), and its records arrive together.
+    batch of episodes of about equal cost (``dask_batches``, ``run_batch``), and its
+    records arrive together.
     """
 
     def __init__(
