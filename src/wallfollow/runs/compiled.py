@@ -734,6 +734,8 @@ MIN_TASK_STEPS = 2_000
 # to pickle than 21 separate ones.
 _SHARED: dict[int, tuple[list[FastEpisode], list[mmap.mmap]]] = {}
 _CAN_FORK = "fork" in multiprocessing.get_all_start_methods()
+#: The pools of earlier calls whose workers may still be exiting.
+_ENDING: list[ProcessPoolExecutor] = []
 _NUM_FLOAT = len(FLOAT_COLUMNS)
 _NUM_INT = len(INT_COLUMNS)
 
@@ -855,6 +857,8 @@ def run_fast_many(episodes: Sequence[FastEpisode], jobs: int | None = None) -> l
     tasks = _tasks(episodes, min(jobs, len(episodes)))
     if len(tasks) == 1:  # too few steps to share out: a worker would only add its start
         return [ep.run() for ep in episodes]
+    while _ENDING:
+        _ENDING.pop().shutdown(wait=True)
     _load(episodes[0])
     workers = min(jobs, len(tasks))
     if not _CAN_FORK:
@@ -884,8 +888,10 @@ def run_fast_many(episodes: Sequence[FastEpisode], jobs: int | None = None) -> l
             raise
         # The workers end after this returns: nothing of theirs is needed any more, and
         # waiting for them to exit (each unmaps a copy of this process's address space)
-        # took 10-50 ms, as long as a few episodes.
+        # took 10-50 ms, as long as a few episodes. The next call waits for them before
+        # it forks, so that no thread of this pool is running when it does.
         pool.shutdown(wait=False)
+        _ENDING.append(pool)
         return traces
     finally:
         del _SHARED[call]
