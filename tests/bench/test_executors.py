@@ -7,17 +7,22 @@ the serial, process-pool and Dask executors and compares their results.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 
 import pytest
 
+from wallfollow.bench import engine
 from wallfollow.bench.engine import EpisodeOutcome, EpisodeRecord, run_spec_with
 from wallfollow.bench.executors import (
     DASK_TASKS_PER_THREAD,
+    PLAIN_LOOP_COST,
     DaskEpisodeExecutor,
     ProcessPoolEpisodeExecutor,
     SerialExecutor,
     dask_batches,
+    expected_cost,
+    longest_first,
     make_executor,
     map_episodes,
     run_batch,
@@ -79,10 +84,17 @@ def test_a_runner_that_raises_fails_only_its_spec(executor) -> None:
 def test_a_dask_task_is_a_run_of_specs_and_a_raising_runner_fails_only_its_spec() -> None:
     specs = build_grid(["good"], ["dvw"], ["paper-sim"], list(range(50)), duration_s=1.0)
     batches = dask_batches(specs, 2)
-    assert [s for b in batches for s in b] == list(specs)  # all of them, in order
-    assert len(batches) == 2 * DASK_TASKS_PER_THREAD and {len(b) for b in batches} <= {7, 1}
+    assert sorted(s.index for b in batches for s in b) == list(range(50))  # each once
+    assert all(list(b) == sorted(b, key=lambda s: s.index) for b in batches)  # grid order
+    assert len(batches) == 2 * DASK_TASKS_PER_THREAD and sorted(len(b) for b in batches) == [6] * 6 + [7] * 2
     assert dask_batches(specs[:3], 2) == [(s,) for s in specs[:3]]  # fewer specs than tasks
     assert dask_batches(specs[:3], 0) == [(s,) for s in specs[:3]]  # no workers yet
+    # The long episodes (the Python loop's, next to each other in the grid) spread out.
+    grid = build_grid(["a", "b", "c"], ["dvw", "dvw-plus", "fuzzy"], ["paper-sim"], [0, 1], duration_s=1.0)
+    batches = dask_batches(grid, 2)
+    assert [sum(s.controller == "dvw-plus" for s in b) for b in batches] == [1] * 6 + [0] * 2
+    costs = [sum(expected_cost(s) for s in b) for b in batches]
+    assert max(costs) - min(costs) <= PLAIN_LOOP_COST
     records = run_batch(raising_runner, _grid())
     assert [r.spec.index for r in records] == list(range(6))
     assert [r.spec.index for r in records if not r.ok] == [1, 3, 4, 5]
@@ -116,3 +128,65 @@ def test_unreachable_scheduler_is_a_config_error() -> None:
     with pytest.raises(ConfigError) as info:
         DaskEpisodeExecutor.connect("tcp://127.0.0.1:9", timeout_s=1.0)
     assert info.value.field == "scheduler" and "could not reach" in str(info.value)
+
+
+def pid_runner(spec: EpisodeSpec) -> EpisodeRecord:
+    """Records the worker process that ran ``spec``."""
+    return EpisodeRecord(spec=spec, metrics={"pid": os.getpid()}, steps=1)
+
+
+def _pids(executor: ProcessPoolEpisodeExecutor, specs: tuple[EpisodeSpec, ...]) -> set[int]:
+    return {r.metrics["pid"] for r in map_episodes(specs, executor, runner=pid_runner) if r.metrics}
+
+
+def test_the_pool_serves_later_calls_until_new_code_is_warmed_up_or_close(monkeypatch) -> None:
+    specs = build_grid(["good"], ["dvw"], ["paper-sim"], list(range(8)), duration_s=1.0)
+    before = set(multiprocessing.active_children())
+    with ProcessPoolEpisodeExecutor(2) as executor:
+        first = _pids(executor, specs)
+        workers = set(multiprocessing.active_children()) - before
+        assert len(workers) == 2 and first <= {p.pid for p in workers}
+        assert _pids(executor, specs) <= {p.pid for p in workers}  # the same workers
+        monkeypatch.setattr(engine, "_WARMED", set(engine._WARMED))
+        engine.warm_up(build_grid(["good"], ["fuzzy"], ["paper-sim"], [0], duration_s=1.0), _episode)
+        third = _pids(executor, specs)  # forked again: the new code is in this process only
+        assert third and third.isdisjoint(p.pid for p in workers)
+        assert not any(p.is_alive() for p in workers)
+        workers = {p for p in multiprocessing.active_children() if p.pid in third}
+    assert workers and not any(p.is_alive() for p in workers)  # close ended them
+
+
+def test_after_a_worker_died_the_next_call_gets_a_new_pool() -> None:
+    with ProcessPoolEpisodeExecutor(2) as executor:
+        assert any(not r.ok for r in map_episodes(_grid(), executor, runner=dying_runner))
+        records = list(map_episodes(_grid(), executor, runner=catching_runner))
+    assert sorted(r.spec.index for r in records if r.ok) == [0, 1, 2]
+
+
+def test_warm_up_runs_each_controller_once_per_process(monkeypatch) -> None:
+    monkeypatch.setattr(engine, "_WARMED", set())
+    ran: list[str] = []
+
+    def episode(spec: EpisodeSpec) -> None:
+        ran.append(spec.controller)
+
+    grid = build_grid(["good"], ["dvw", "fuzzy"], ["paper-sim"], [0, 1], duration_s=1.0)
+    engine.warm_up(grid, episode)
+    assert ran == ["dvw", "fuzzy"] and engine.warmed_up() == 2
+    engine.warm_up(grid, episode)
+    assert ran == ["dvw", "fuzzy"]  # loaded already
+    engine.warm_up(grid, _episode)  # another episode function warms up on its own
+    assert engine.warmed_up() == 4
+
+
+def test_the_pool_takes_the_longest_episodes_first() -> None:
+    grid = build_grid(["a", "b"], ["dvw", "dvw-plus", "fuzzy"], ["paper-sim"], [0, 1], duration_s=10.0)
+    longer = build_grid(["a"], ["dvw"], ["paper-sim"], [0], duration_s=30.0)
+    order = longest_first([*grid, *longer])
+    assert [s.controller for s in order[:4]] == ["dvw-plus"] * 4  # the Python loop's
+    assert [s.index for s in order[:4]] == [2, 3, 8, 9]  # ties in grid order
+    assert order[4] is longer[0]
+    assert expected_cost(grid[2]) == PLAIN_LOOP_COST * expected_cost(grid[0])
+    assert sorted(order, key=lambda s: (s.duration_s, s.index)) == sorted(
+        [*grid, *longer], key=lambda s: (s.duration_s, s.index)
+    )
