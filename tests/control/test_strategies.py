@@ -546,6 +546,52 @@ def test_nearest_surface_measure_moves_its_probe_with_the_speed() -> None:
     assert st.FittedLine().bind(DVWParams(), 0.1).measure(scan, line, 1.0).ok is False
 
 
+def test_nearest_surface_probe_leads_by_the_drive_delay() -> None:
+    # A drive that acts 0.2 s late: the probe leads by another 0.2 s of way per m/s.
+    scan = _wall_scan(0.8, tilt_rad=math.radians(10.0))
+    line = st.LineFit(False, math.nan, math.nan, math.nan, math.nan, math.nan)
+    late = DVWParams(drive_delay_s=0.2)
+    led = st.NearestSurface(lookahead_m=0.2, lookahead_s=0.3, delay_lead=1.0).bind(late, 0.1)
+    got = led.measure(scan, line, 1.0)
+    assert got.probe_x_m == pytest.approx(0.7)
+    assert got.distance_m == pytest.approx(0.8 + 0.7 * math.sin(math.radians(10.0)), abs=3e-3)
+    # Without the lead, or on an ideal drive, the probe is the speed's alone.
+    assert st.NearestSurface(lookahead_m=0.2, lookahead_s=0.3).bind(late, 0.1).measure(
+        scan, line, 1.0
+    ).probe_x_m == pytest.approx(0.5)
+    ideal = st.NearestSurface(lookahead_m=0.2, lookahead_s=0.3, delay_lead=1.0).bind(DVWParams(), 0.1)
+    assert ideal.measure(scan, line, 1.0).probe_x_m == pytest.approx(0.5)
+    with pytest.raises(ConfigError) as e:
+        st.NearestSurface(delay_lead=-1.0)
+    assert e.value.field == "measure.delay_lead"
+
+
+def test_fixed_gain_softens_its_distance_gain_with_the_drive_delay() -> None:
+    assert st.delay_softened_gain(4.0, 5.0, 0.0) == 4.0
+    assert st.delay_softened_gain(4.0, 5.0, 0.2) == pytest.approx(2.0)
+    assert st.delay_softened_gain(4.0, 0.0, 0.2) == 4.0
+    law = st.FixedGainPD(k_d_per_m2=4.0, delay_soften_per_s=5.0)
+    # dv = (axle / 2) k_d d1 at v_ref, theta 0: the late drive gets half the gain.
+    assert law.bind(DVWParams(), 0.1).delta_v(0.0, 0.0, 0.1, 0.0, 1.0) == pytest.approx(0.15 * 0.4)
+    assert law.bind(DVWParams(drive_delay_s=0.2), 0.1).delta_v(0.0, 0.0, 0.1, 0.0, 1.0) == pytest.approx(
+        0.15 * 0.2
+    )
+    with pytest.raises(ConfigError) as e:
+        st.FixedGainPD(delay_soften_per_s=-0.1)
+    assert e.value.field == "steer.delay_soften_per_s"
+
+
+def test_dvw_plus_preset_on_a_late_drive_keeps_the_slow_probe_and_gain() -> None:
+    # The 0.2 s delay of paper-robot: a 0.6 s probe and a gain of 2, on an ideal drive
+    # a 0.4 s probe and a gain of 4.
+    late = DVWParams(drive_delay_s=0.2)
+    m, g = st.DVW_PLUS.measure, st.DVW_PLUS.steer
+    assert isinstance(m, st.NearestSurface) and isinstance(g, st.FixedGainPD)
+    assert m.lookahead_s + m.delay_lead * late.drive_delay_s == pytest.approx(0.6)
+    assert st.delay_softened_gain(g.k_d_per_m2, g.delay_soften_per_s, late.drive_delay_s) == pytest.approx(2.0)
+    assert (m.lookahead_s, g.k_d_per_m2) == (0.4, 4.0)
+
+
 def test_path_turn_scales_the_distance_gain_with_the_speed() -> None:
     assert st.path_turn(0.0, 0.1, 1.0, 3.0, 2.5) == pytest.approx(0.3)
     assert st.path_turn(0.0, 0.1, 0.5, 3.0, 2.5) == pytest.approx(0.15)

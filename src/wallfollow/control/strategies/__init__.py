@@ -54,8 +54,8 @@ they have no ``reset``.
 The numbers behind each law are pure functions below their strategy (``ols_fit``,
 ``tls_fit``, ``nearest_surface``, ``wall_frame``, ``pass_target``, ``clearance_speed``,
 ``corridor_clearance``,
-``blocked_turn``, ``filtered_rate``, ``path_turn``, ``arc_recovery``, ``approach_turn``,
-``beside_edge``),
+``blocked_turn``, ``filtered_rate``, ``path_turn``, ``delay_softened_gain``,
+``arc_recovery``, ``approach_turn``, ``beside_edge``),
 so they are tested on their own.
 
 ``Strategies`` bundles one of each. ``PAPER`` is the paper (composed, it computes the
@@ -114,7 +114,15 @@ from .speed import (
     cone_beams,
     corridor_clearance,
 )
-from .steer import FixedGainPD, PaperPD, SpeedScheduledPD, SteerLaw, SteerStrategy, path_turn
+from .steer import (
+    FixedGainPD,
+    PaperPD,
+    SpeedScheduledPD,
+    SteerLaw,
+    SteerStrategy,
+    delay_softened_gain,
+    path_turn,
+)
 from .target import (
     PassClearance,
     Target,
@@ -169,6 +177,7 @@ __all__ = [
     "clearance_speed",
     "cone_beams",
     "corridor_clearance",
+    "delay_softened_gain",
     "filtered_rate",
     "huber_weights",
     "nearest_bearing",

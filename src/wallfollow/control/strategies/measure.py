@@ -212,11 +212,17 @@ class NearestSurface:
 
     Every beam of the followed half-plane counts (not only the paper's eight), so the
     distance is the one the robot actually keeps. The probe sits ``lookahead_m +
-    lookahead_s * v`` ahead of the axle centre (``v``: the last commanded speed): on a
-    straight wall the probe's distance is the robot's, turned by the heading error
-    (``d - L sin(theta)``, a damping term), and an inner corner reaches the probe
-    ``L`` before it reaches the robot, so the turn starts in time. A lookahead of 0
-    measures from the axle centre.
+    (lookahead_s + delay_lead * drive_delay_s) * v`` ahead of the axle centre (``v``:
+    the last commanded speed; ``drive_delay_s`` from ``DVWParams``): on a straight wall
+    the probe's distance is the robot's, turned by the heading error (``d - L
+    sin(theta)``, a damping term), and an inner corner reaches the probe ``L`` before it
+    reaches the robot, so the turn starts in time. A lookahead of 0 measures from the
+    axle centre. A drive that acts ``drive_delay_s`` late has moved ``drive_delay_s * v``
+    on before a command takes effect, so the probe leads by that way too; on an ideal
+    drive the probe stays short, since a long probe turns too early toward a convex
+    surface (it sees a circle of radius ``R`` about ``atan(L / R)`` turned, on top of
+    its distance) and anticipates features of a small room that the robot has not
+    reached.
 
     Attributes:
         lookahead_m: the probe's distance ahead at rest, metres (>= 0).
@@ -236,6 +242,9 @@ class NearestSurface:
         end_on_deg: a surface whose end the probe sees more than this off the end's
             normal counts as far as that end (``nearest_surface``), degrees, (0, 90];
             90 always takes the extended line.
+        delay_lead: how many of the drive's delays (``DVWParams.drive_delay_s``) the
+            probe also leads by, per m/s of speed (>= 0; 0 ignores the delay, 1 covers
+            it).
     """
 
     lookahead_m: float = 0.2
@@ -245,6 +254,7 @@ class NearestSurface:
     edge_ratio: float = 1.5
     edge_reach_d_wall: float = 1.5
     end_on_deg: float = 45.0
+    delay_lead: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -269,6 +279,7 @@ class _NearestSurfaceLaw:
         self._side = params.side_sign
         self._fit_range_m = params.fit_range_m
         self._d_wall_m = params.d_wall_m
+        self._lead_s = ns.lookahead_s + ns.delay_lead * params.drive_delay_s
         # tan(90 deg) is 1.6e16: no end is ever that far off
         self._end_on_tan = math.tan(math.radians(ns.end_on_deg))
         self._key: tuple[float, float, int] | None = None
@@ -293,7 +304,7 @@ class _NearestSurfaceLaw:
         xs = r * cos[ok]
         ys = r * sin[ok]
         side = self._side
-        probe = n.lookahead_m + n.lookahead_s * v_mps
+        probe = n.lookahead_m + self._lead_s * v_mps
         d, theta = nearest_surface(xs, ys, probe, side, n.window_beams, n.window_m, self._end_on_tan)
         if self._round_corner(r, d, theta):
             keep = beside_edge(r, self._beam_side[ok], n.edge_ratio, _EDGE_GAP_BEAMS * abs(scan.angle_increment_rad))

@@ -18,7 +18,15 @@ from .. import dvw_core
 from ..dvw_params import DVWParams
 from .checks import check_field
 
-__all__ = ["FixedGainPD", "PaperPD", "SpeedScheduledPD", "SteerLaw", "SteerStrategy", "path_turn"]
+__all__ = [
+    "FixedGainPD",
+    "PaperPD",
+    "SpeedScheduledPD",
+    "SteerLaw",
+    "SteerStrategy",
+    "delay_softened_gain",
+    "path_turn",
+]
 
 
 class SteerLaw(Protocol):
@@ -98,22 +106,42 @@ class FixedGainPD:
     of ``SpeedScheduledPD`` without the schedule (the ``dvw-plus`` preset's law).
 
     Attributes:
-        k_d_per_m2: distance gain per metre of path at ``v_ref_mps``, 1/m^2 (> 0).
+        k_d_per_m2: distance gain per metre of path at ``v_ref_mps`` on an ideal drive,
+            1/m^2 (> 0).
         k_theta_per_s: angle gain, 1/s (> 0).
         v_ref_mps: the speed the distance gain is taken at, m/s (> 0).
+        delay_soften_per_s: how fast the distance gain falls with the drive's delay
+            (``DVWParams.drive_delay_s``; ``delay_softened_gain``), 1/s (>= 0; 0 keeps
+            it whatever the delay).
     """
 
     k_d_per_m2: float = 2.0
     k_theta_per_s: float = 1.0
     v_ref_mps: float = 1.0
+    delay_soften_per_s: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            check_field("steer", f.name, getattr(self, f.name), low=0.0)
+            zero_ok = f.name == "delay_soften_per_s"
+            check_field("steer", f.name, getattr(self, f.name), low=0.0, strict=not zero_ok)
             object.__setattr__(self, f.name, float(getattr(self, f.name)))
 
     def bind(self, params: DVWParams, dt_s: float) -> SteerLaw:
-        return _PathLaw(self.k_d_per_m2, self.k_theta_per_s, self.v_ref_mps, self.v_ref_mps, params.axle_m)
+        k_d = delay_softened_gain(self.k_d_per_m2, self.delay_soften_per_s, params.drive_delay_s)
+        return _PathLaw(k_d, self.k_theta_per_s, self.v_ref_mps, self.v_ref_mps, params.axle_m)
+
+
+def delay_softened_gain(k_d_per_m2: float, soften_per_s: float, delay_s: float) -> float:
+    """The distance gain for a drive that acts ``delay_s`` late: ``k_d / (1 + soften *
+    delay)``, 1/m^2.
+
+    A delay costs the loop ``omega * delay`` of phase at its natural frequency
+    ``omega = sqrt(k_d v_ref v)`` (rad/s), so a stiff gain that holds a small room's
+    walls on an ideal drive overshoots and weaves on a late one; the softened gain keeps
+    the stiffness an ideal drive can use and lowers it as the delay grows (with
+    ``soften_per_s`` 5, a 0.2 s delay halves it).
+    """
+    return k_d_per_m2 / (1.0 + soften_per_s * delay_s)
 
 
 class _PathLaw:

@@ -1,0 +1,56 @@
+"""The dvw-plus probe and distance gain in a small room, on an ideal and on a late drive.
+
+In a 6 m x 4.5 m room with a cabinet 0.5 m off one wall and a round tank 0.5 m off
+another, no wall is long enough for a loop whose error settles over about 4 m of path
+(a gain of 2 per m^2), and a probe 0.8 m ahead at 1 m/s turns early toward the tank
+(it sees the rim turned by ``atan(L / R)`` on top of its distance) and cuts it: the
+preset before its probe and gain followed the drive's delay held 0.139 m here on
+paper-sim. The ideal drive takes the short probe and the stiff gain; the paper-robot
+drive, 0.2 s late, keeps the long probe and the soft gain (a stiff one weaves there).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wallfollow.control.strategies import DVW_PLUS, FixedGainPD, NearestSurface
+from wallfollow.runs.episode import run
+from wallfollow.runs.spec import resolve_episode
+from wallfollow.sim import World
+
+#: The preset with the 0.6 s probe and the gain of 2 on every drive, whatever its delay.
+_SLOW_EVERYWHERE = DVW_PLUS.replace(measure=NearestSurface(), steer=FixedGainPD())
+
+
+def _room() -> World:
+    outer = [(0, 0), (6, 0), (6, 4.5), (0, 4.5), (0, 0)]
+    cabinet = [(2.0, 0.5), (3.2, 0.5), (3.2, 1.3), (2.0, 1.3), (2.0, 0.5)]
+    rows = []
+    for poly in (outer, cabinet):
+        rows += [(*a, *b) for a, b in zip(poly[:-1], poly[1:], strict=True)]
+    return World(np.array(rows, dtype=np.float64), circles=np.array([[5.0, 2.6, 0.5]]), name="small_room")
+
+
+def _lap(profile: str, strategies: object) -> dict:
+    episode = resolve_episode(
+        _room(), "dvw-plus", profile, start=(1.0, 0.8, 0.0), side="right", duration_s=60.0,
+        strategies=strategies, range_noise_sigma_m=0.0,
+    )  # fmt: skip
+    return run(episode).metrics
+
+
+def test_the_ideal_drive_holds_a_small_room_with_the_short_probe_and_stiff_gain() -> None:
+    m = _lap("paper-sim", DVW_PLUS)
+    assert m["lap_completed"] and m["collisions"] == 0
+    assert m["mean_abs_wall_error_m"] < 0.09
+    old = _lap("paper-sim", _SLOW_EVERYWHERE)
+    assert old["mean_abs_wall_error_m"] > 0.12
+
+
+def test_the_late_drive_keeps_the_long_probe_and_soft_gain() -> None:
+    m = _lap("paper-robot", DVW_PLUS)
+    assert m["lap_completed"] and m["collisions"] == 0
+    old = _lap("paper-robot", _SLOW_EVERYWHERE)
+    assert m["mean_abs_wall_error_m"] == pytest.approx(old["mean_abs_wall_error_m"], abs=1e-9)
+    assert m["mean_speed_mps"] == pytest.approx(old["mean_speed_mps"], abs=1e-9)
