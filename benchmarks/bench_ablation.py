@@ -3,8 +3,9 @@
 Runs, on the train worlds x both profiles x seeds, the paper's DVW, dvw-plus, dvw-plus
 with one strategy put back to the paper's ("- X"; points where the preset is the
 paper's are skipped), dvw-plus with its steering gains scheduled with the speed,
-without the probe's lookahead, without the outer-corner rule and without the end-on
-rule of its measure, without the target's turn round an obstacle it cannot pass, the
+without the probe's lookahead, with the probe and gain of a late drive on every drive
+(without the delay-aware lead and gain), without the outer-corner rule and without
+the end-on rule of its measure, without the target's turn round an obstacle it cannot pass, the
 earlier preset (eq. 12 on the fitted line), and
 the paper with one strategy of dvw-plus ("+ X"), all with the paper's DVWParams (no
 tuning), through the bench's process pool, 600 s episodes (a lap ends one earlier),
@@ -34,6 +35,7 @@ from wallfollow.control.strategies import (
     DVW_PLUS,
     PAPER,
     FittedLine,
+    FixedGainPD,
     NearestSurface,
     PaperPD,
     PassClearance,
@@ -58,6 +60,13 @@ def variants() -> dict[str, Strategies]:
     measure = {k: v for k, v in preset["measure"].items() if k != "kind"}
     centre = NearestSurface(**{**measure, "lookahead_m": 0.0, "lookahead_s": 0.0})
     out["dvw-plus - lookahead (probe at the axle)"] = DVW_PLUS.replace(measure=centre)
+    # The probe and gain of a 0.2 s late drive (paper-robot's) on every drive: what the
+    # delay-aware lead (measure.delay_lead) and gain (steer.delay_soften_per_s) buy.
+    slow_probe = NearestSurface(**{**measure, "lookahead_s": 0.6, "delay_lead": 0.0})
+    soft_gain = FixedGainPD(**{**steer, "k_d_per_m2": 2.0, "delay_soften_per_s": 0.0})
+    out["dvw-plus - delay-aware probe and gain (0.6 s, 2/m^2 on every drive)"] = DVW_PLUS.replace(
+        measure=slow_probe, steer=soft_gain
+    )
     no_corner = NearestSurface(**{**measure, "edge_reach_d_wall": 0.0})
     out["dvw-plus - outer-corner rule"] = DVW_PLUS.replace(measure=no_corner)
     line_only = NearestSurface(**{**measure, "end_on_deg": 90.0})

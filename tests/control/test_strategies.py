@@ -581,15 +581,15 @@ def test_fixed_gain_softens_its_distance_gain_with_the_drive_delay() -> None:
     assert e.value.field == "steer.delay_soften_per_s"
 
 
-def test_dvw_plus_preset_on_a_late_drive_keeps_the_slow_probe_and_gain() -> None:
+def test_dvw_plus_preset_on_a_late_drive_takes_a_longer_probe_and_softer_gain() -> None:
     # The 0.2 s delay of paper-robot: a 0.6 s probe and a gain of 2, on an ideal drive
-    # a 0.4 s probe and a gain of 4.
+    # a 0.45 s probe and a gain of 4.
     late = DVWParams(drive_delay_s=0.2)
     m, g = st.DVW_PLUS.measure, st.DVW_PLUS.steer
     assert isinstance(m, st.NearestSurface) and isinstance(g, st.FixedGainPD)
     assert m.lookahead_s + m.delay_lead * late.drive_delay_s == pytest.approx(0.6)
     assert st.delay_softened_gain(g.k_d_per_m2, g.delay_soften_per_s, late.drive_delay_s) == pytest.approx(2.0)
-    assert (m.lookahead_s, g.k_d_per_m2) == (0.4, 4.0)
+    assert (m.lookahead_s, g.k_d_per_m2) == (0.45, 4.0)
 
 
 def test_path_turn_scales_the_distance_gain_with_the_speed() -> None:

@@ -123,13 +123,13 @@ PAPER = Strategies()
 #: turns round those it cannot pass, where the paper's target stops at them
 #: (``docs/controller.md``, "Target").
 #: The probe and the distance gain follow the drive's delay (``delay_lead``,
-#: ``delay_soften_per_s``): on an ideal drive a 0.4 s probe and a gain of 4 hold the
-#: walls of small rooms, which the 0.6 s probe and the gain of 2 (what a 0.2 s delay
-#: gets, as before) settle too slowly for (``docs/controller.md``, "Delay-aware probe
-#: and gain").
+#: ``delay_soften_per_s``): on an ideal drive a 0.45 s probe and a gain of 4 hold the
+#: walls of small rooms, which the 0.6 s probe and the gain of 2 settle too slowly for;
+#: a 0.2 s late drive gets the 0.6 s probe and the gain of 2 (``docs/controller.md``,
+#: "Delay-aware probe and gain").
 DVW_PLUS = Strategies(
     fit=LeastSquaresFit(),
-    measure=NearestSurface(lookahead_s=0.4, delay_lead=1.0),
+    measure=NearestSurface(lookahead_s=0.45, delay_lead=0.75),
     target=PassClearance(),
     speed=ClearanceSpeed(),
     derivative=FilteredRate(),

@@ -81,23 +81,33 @@ class SpeedScheduledPD:
     are not used (``theta`` is the distance error's rate per metre).
 
     Attributes:
-        k_d_per_m2: distance gain per metre of path, 1/m^2 (> 0).
+        k_d_per_m2: distance gain per metre of path on an ideal drive, 1/m^2 (> 0).
         k_theta_per_s: angle gain, 1/s (> 0).
         v_min_mps: the speed the distance gain uses at least, m/s (> 0), so a robot
             that stands still still turns toward the wall distance.
+        delay_soften_per_s: how fast the distance gain falls with the drive's delay
+            (``delay_softened_gain``), 1/s (>= 0; 0 keeps it whatever the delay).
     """
 
     k_d_per_m2: float = 2.0
     k_theta_per_s: float = 1.0
     v_min_mps: float = 0.2
+    delay_soften_per_s: float = 0.0
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            check_field("steer", f.name, getattr(self, f.name), low=0.0)
-            object.__setattr__(self, f.name, float(getattr(self, f.name)))
+        _check_gains(self)
 
     def bind(self, params: DVWParams, dt_s: float) -> SteerLaw:
-        return _PathLaw(self.k_d_per_m2, self.k_theta_per_s, self.v_min_mps, math.inf, params.axle_m)
+        k_d = delay_softened_gain(self.k_d_per_m2, self.delay_soften_per_s, params.drive_delay_s)
+        return _PathLaw(k_d, self.k_theta_per_s, self.v_min_mps, math.inf, params.axle_m)
+
+
+def _check_gains(law: SpeedScheduledPD | FixedGainPD) -> None:
+    """Every field a finite number, > 0 (``delay_soften_per_s``: >= 0), stored as float."""
+    for f in fields(law):
+        zero_ok = f.name == "delay_soften_per_s"
+        check_field("steer", f.name, getattr(law, f.name), low=0.0, strict=not zero_ok)
+        object.__setattr__(law, f.name, float(getattr(law, f.name)))
 
 
 @dataclass(frozen=True)
@@ -121,10 +131,7 @@ class FixedGainPD:
     delay_soften_per_s: float = 0.0
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            zero_ok = f.name == "delay_soften_per_s"
-            check_field("steer", f.name, getattr(self, f.name), low=0.0, strict=not zero_ok)
-            object.__setattr__(self, f.name, float(getattr(self, f.name)))
+        _check_gains(self)
 
     def bind(self, params: DVWParams, dt_s: float) -> SteerLaw:
         k_d = delay_softened_gain(self.k_d_per_m2, self.delay_soften_per_s, params.drive_delay_s)
