@@ -134,6 +134,12 @@ _WINDOW_PAD_RAD = 1e-4
 # (2 eps / near) is at most _NEAR_PAD_RAD.
 _NEAR_PAD_M = 1e-4
 _NEAR_PAD_RAD = 2.0 * EPS_T_M / _NEAR_PAD_M
+# ``cast_ranges_dirs`` first drops a segment whose bounding box lies outside the square of
+# half-side ``range_max_m + _BOX_PAD_M`` around the sensor (world frame, no rotation, no
+# division): every point of it is then farther than ``range_max_m + _BOX_PAD_M``, and the
+# exact test in the sensor frame, whose rounding is ~1e-16 of the world's coordinates,
+# skips it too. The pad is far above that rounding for any world up to ~1e8 m.
+_BOX_PAD_M = 1e-6
 # atan(a) ~ a * sum_k C_k a^(2k) on [0, 1]: a near-minimax fit (Lawson-weighted least
 # squares), max error 1.7e-6 rad.
 _ATAN_C0 = 0.9999772220688752
@@ -653,6 +659,27 @@ def _segment_in_sensor_frame(
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _segment_outside_box(
+    segments: npt.NDArray[np.float64],
+    j: int,
+    x_lo: float,
+    x_hi: float,
+    y_lo: float,
+    y_hi: float,
+) -> bool:
+    """Whether segment ``j``'s bounding box misses the box ``[x_lo, x_hi] x [y_lo,
+    y_hi]`` (world frame). One branch for the four tests (``|``, not ``or``), as the
+    outcome of each is as hard to predict as the next."""
+    x0 = segments[j, 0]
+    y0 = segments[j, 1]
+    x1 = segments[j, 2]
+    y1 = segments[j, 3]
+    return (
+        (min(x0, x1) > x_hi) | (max(x0, x1) < x_lo) | (min(y0, y1) > y_hi) | (max(y0, y1) < y_lo)
+    )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _segment_window(
     ax: float,
     ay: float,
@@ -795,7 +822,14 @@ def cast_ranges_dirs(
     inv_inc = 1.0 / abs(angle_increment_rad)
     forward = angle_increment_rad > 0.0
     rmax2 = range_max_m * range_max_m
+    # The box test (``_BOX_PAD_M``) is a cheaper first cull than the exact one, which
+    # decides for what it keeps.
+    reach = range_max_m + _BOX_PAD_M
+    x_lo, x_hi = ox_m - reach, ox_m + reach
+    y_lo, y_hi = oy_m - reach, oy_m + reach
     for j in range(segments.shape[0]):
+        if _segment_outside_box(segments, j, x_lo, x_hi, y_lo, y_hi):
+            continue
         ax, ay, bx, by = _segment_in_sensor_frame(segments, j, ox_m, oy_m, cy, sy)
         kind, k_lo, k_hi, turn = _segment_window(
             ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward
