@@ -674,9 +674,7 @@ def _segment_outside_box(
     y0 = segments[j, 1]
     x1 = segments[j, 2]
     y1 = segments[j, 3]
-    return (
-        (min(x0, x1) > x_hi) | (max(x0, x1) < x_lo) | (min(y0, y1) > y_hi) | (max(y0, y1) < y_lo)
-    )
+    return (min(x0, x1) > x_hi) | (max(x0, x1) < x_lo) | (min(y0, y1) > y_hi) | (max(y0, y1) < y_lo)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
