@@ -19,6 +19,7 @@ from wallfollow.sim.lidar import (
     draw_scan_noise,
     finish_ranges_drawn,
     finish_ranges_noisy,
+    pack_scan,
     scan_ranges_drawn,
     scan_ranges_many,
     scan_ranges_packed,
@@ -149,8 +150,12 @@ def test_packed_scan_is_the_drawn_scan(noise: float, dropout: float) -> None:
     normals = rng.standard_normal(50) if noise else np.empty(0)
     uniforms = rng.random(50) if dropout else np.empty(0)
     head = [world.num_segments, world.circles.shape[0]]
-    flat = np.concatenate((head, world.segments.ravel(), world.circles.ravel()))
-    table = np.concatenate((lidar.settings, lidar.beam_cos, lidar.beam_sin))
+    packed = np.concatenate((head, world.segments.ravel(), world.circles.ravel(), lidar.settings,
+                             lidar.beam_cos, lidar.beam_sin))  # fmt: skip
+    np.testing.assert_array_equal(
+        pack_scan(world.segments, world.circles, lidar.settings, lidar.beam_cos, lidar.beam_sin),
+        packed,
+    )
     draws = np.concatenate((normals, uniforms))
     for grid in (None, world.grid):
         want, got = np.empty(50), np.full(50, 7.0)
@@ -158,7 +163,7 @@ def test_packed_scan_is_the_drawn_scan(noise: float, dropout: float) -> None:
         scan_ranges_drawn(
             *drawn_args, lidar.beam_cos, lidar.beam_sin, normals, uniforms, want, grid
         )
-        scan_ranges_packed(flat, 0.3, -0.2, 1.1, table, draws, got, grid)
+        scan_ranges_packed(packed, 0.3, -0.2, 1.1, draws, got, grid)
         np.testing.assert_array_equal(got, want)
     scan = lidar.scan(world, (0.3, -0.2, 1.1), np.random.default_rng(12))
     np.testing.assert_array_equal(scan.ranges_m, want)

@@ -68,6 +68,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
+import numba
 import numpy as np
 import numpy.typing as npt
 from numba import njit
@@ -98,6 +99,7 @@ __all__ = [
     "finish_ranges",
     "finish_ranges_drawn",
     "finish_ranges_noisy",
+    "pack_scan",
     "scan_ranges",
     "scan_ranges_drawn",
     "scan_ranges_many",
@@ -1269,36 +1271,37 @@ def scan_ranges_drawn(
 
 @njit(cache=True, error_model="numpy")
 def scan_ranges_packed(
-    world_flat: npt.NDArray[np.float64],
+    packed: npt.NDArray[np.float64],
     x_m: float,
     y_m: float,
     yaw_rad: float,
-    table: npt.NDArray[np.float64],
     draws: npt.NDArray[np.float64],
     out: npt.NDArray[np.float64],
     grid: SegmentGrid | None = None,
 ) -> None:
-    """``scan_ranges_drawn`` with its arrays packed into three, ``Lidar.scan``'s one
-    compiled call: numba's dispatcher types and unboxes every argument on every call,
-    so fewer arguments are a cheaper call.
+    """``scan_ranges_drawn`` with the world and the lidar packed into one array,
+    ``Lidar.scan``'s one compiled call: numba's dispatcher types and unboxes every
+    argument on every call, so fewer arguments are a cheaper call.
 
-    ``world_flat`` is ``M, K``, the ``(M, 4)`` segments and the ``(K, 3)`` circles,
-    flattened (``Lidar`` builds it once per world); ``table`` the ``settings`` followed
-    by the ``(n,)`` beam cosines and sines; ``draws`` the scan's ``n`` standard normals
-    (when ``noise_sigma_m > 0``) followed by its ``n`` uniforms (when ``dropout_prob >
-    0``); ``out`` and ``grid`` as for ``scan_ranges_drawn``.
+    ``packed`` is ``M, K``, the ``(M, 4)`` segments and the ``(K, 3)`` circles flattened,
+    then the ``settings`` and the ``(n,)`` beam cosines and sines (``Lidar`` builds it
+    once per world, ``pack_scan``); ``draws`` the scan's ``n`` standard normals (when
+    ``noise_sigma_m > 0``) followed by its ``n`` uniforms (when ``dropout_prob > 0``);
+    ``out`` and ``grid`` as for ``scan_ranges_drawn``.
     """
-    m = int(world_flat[0])
-    k = int(world_flat[1])
-    segments = world_flat[2 : 2 + 4 * m].reshape((m, 4))
-    circles = world_flat[2 + 4 * m : 2 + 4 * m + 3 * k].reshape((k, 3))
+    m = int(packed[0])
+    k = int(packed[1])
+    segments = packed[2 : 2 + 4 * m].reshape((m, 4))
+    circles = packed[2 + 4 * m : 2 + 4 * m + 3 * k].reshape((k, 3))
     n = out.shape[0]
+    t = 2 + 4 * m + 3 * k
     num = len(SETTINGS_FIELDS)
-    settings = table[:num]
+    settings = packed[t : t + num]
+    t += num
     used = n if settings[S_NOISE] > 0.0 else 0
     scan_ranges_drawn(
-        segments, circles, x_m, y_m, yaw_rad, settings, table[num : num + n],
-        table[num + n : num + 2 * n], draws[:used], draws[used:], out, grid,
+        segments, circles, x_m, y_m, yaw_rad, settings, packed[t : t + n],
+        packed[t + n : t + 2 * n], draws[:used], draws[used:], out, grid,
     )  # fmt: skip
 
 
@@ -1391,13 +1394,34 @@ def world_arrays(world: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.fl
     return seg, circ
 
 
-def _flat_world(
-    segments: npt.NDArray[np.float64], circles: npt.NDArray[np.float64]
+def pack_scan(
+    segments: npt.NDArray[np.float64],
+    circles: npt.NDArray[np.float64],
+    settings: npt.NDArray[np.float64],
+    beam_cos: npt.NDArray[np.float64],
+    beam_sin: npt.NDArray[np.float64],
 ) -> npt.NDArray[np.float64]:
-    """The ``world_flat`` of ``scan_ranges_packed``: ``M, K``, then the segments and the
-    circles flattened."""
+    """The ``packed`` array of ``scan_ranges_packed``: ``M, K``, the segments and the
+    circles flattened, the settings (``LidarParams.settings_vector``), the beam cosines
+    and sines."""
     head = np.array([segments.shape[0], circles.shape[0]], dtype=np.float64)
-    return np.concatenate((head, segments.ravel(), circles.ravel()))
+    return np.concatenate((head, segments.ravel(), circles.ravel(), settings, beam_cos, beam_sin))
+
+
+def _compiled_entry(dispatcher: Any, args: tuple[Any, ...]) -> Any:
+    """The compiled function ``dispatcher(*args)`` runs (compiled or loaded from numba's
+    cache by this call), to be called with arguments of exactly those types: it skips
+    the dispatcher's per-call typing of every argument, about half the cost of a call
+    with six. ``dispatcher`` itself where numba does not expose it."""
+    dispatcher(*args)
+    try:
+        return dispatcher.overloads[tuple(numba.typeof(a) for a in args)].entry_point
+    except (AttributeError, KeyError, TypeError):
+        return dispatcher
+
+
+_new_object = object.__new__
+_set_attr = object.__setattr__
 
 
 def _readonly_view(a: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -1476,14 +1500,14 @@ class Lidar:
         self._beam_cos = beam_cos
         self._beam_sin = beam_sin
         self._settings = params.settings_vector()
-        self._table = np.concatenate((self._settings, beam_cos, beam_sin))
         self._noise = params.noise_sigma_m > 0.0
         self._dropout = params.dropout_prob > 0.0
         self._noisy = self._noise or self._dropout
         self._views = tuple(_readonly_view(a) for a in (beam_cos, beam_sin, self._settings))
-        # The last World scanned, writeable copies of its (read-only) arrays, its grid,
-        # and its arrays packed for ``scan_ranges_packed``.
-        self._world_copy: tuple[Any, ...] = (None, None, None, None, None, None)
+        # The last World scanned (its read-only arrays), writeable copies of them, its
+        # grid, its arrays and this lidar's packed for ``scan_ranges_packed``, and the
+        # compiled function ``scan`` calls.
+        self._world_copy: tuple[Any, ...] = (None,) * 7
         # Every scan of this lidar shares its metadata, checked once here by LaserScan;
         # ``scan`` copies these fields instead of checking them again on every call.
         self._scan_fields = dict(
@@ -1532,9 +1556,20 @@ class Lidar:
         grid = None
         if seg.shape[0] + circ.shape[0] > CULL_MIN_ITEMS and grid_cells(world.grid) > 1:
             grid = world.grid
-        last = (seg, circ, seg.copy(), circ.copy(), grid, _flat_world(seg, circ))
-        self._world_copy = last  # one assignment: a thread sees the old one or the new
-        return last[2], last[3], last[4]
+        seg_copy, circ_copy = seg.copy(), circ.copy()
+        packed, call = self._packed_call(seg_copy, circ_copy, grid)
+        # One assignment: a thread sees the old world or the new one.
+        self._world_copy = (seg, circ, seg_copy, circ_copy, grid, packed, call)
+        return seg_copy, circ_copy, grid
+
+    def _packed_call(self, seg: Any, circ: Any, grid: Any) -> tuple[Any, Any]:
+        """``scan_ranges_packed``'s ``packed`` for this world and the compiled function
+        to call it with (``_compiled_entry``)."""
+        packed = pack_scan(seg, circ, self._settings, self._beam_cos, self._beam_sin)
+        n = self._params.num_beams
+        draws = np.zeros(n * (self._noise + self._dropout))
+        args = (packed, 0.0, 0.0, 0.0, draws, np.empty(n), grid)
+        return packed, _compiled_entry(scan_ranges_packed, args)
 
     def sensor_pose(self, pose: Any) -> Pose:
         """World-frame pose of the sensor for a robot at ``pose`` (mount offset applied)."""
@@ -1605,11 +1640,15 @@ class Lidar:
             x, y, yaw = _pose_xyz(pose)
         last = self._world_copy
         if type(world) is World and world.segments is last[0] and world.circles is last[1]:
-            flat, grid = last[5], last[4]  # the World scanned last, as is common
+            packed, grid, call = last[5], last[4], last[6]  # the World scanned last: common
         else:
             seg, circ, grid = self._world_arrays(world)
             last = self._world_copy
-            flat = last[5] if last[2] is seg else _flat_world(seg, circ)
+            if last[2] is seg:
+                packed, call = last[5], last[6]
+            else:  # not a World: packed on every call, as it may change between them
+                packed = pack_scan(seg, circ, self._settings, self._beam_cos, self._beam_sin)
+                call = scan_ranges_packed
         n = self._params.num_beams
         draws = _NO_DRAWS
         if self._noisy:
@@ -1623,19 +1662,14 @@ class Lidar:
             else:
                 draws = rng.random(n)  # type: ignore[union-attr]
         out = np.empty(n)
-        if grid is None:
-            scan_ranges_packed(flat, x, y, yaw, self._table, draws, out)
-        else:
-            scan_ranges_packed(flat, x, y, yaw, self._table, draws, out, grid)
+        call(packed, x, y, yaw, draws, out, grid)
         if stamp_s is not None and not (type(stamp_s) is float and stamp_s - stamp_s == 0.0):
             # Another type or a bad value: LaserScan converts it or says what is wrong.
             return self._checked_scan(out, stamp_s)
         out.setflags(write=False)  # a third of the cost of ``out.flags.writeable = False``
-        scan = object.__new__(LaserScan)
-        fields_ = vars(scan)
-        fields_.update(self._scan_fields)
-        fields_["ranges_m"] = out
-        fields_["stamp_s"] = stamp_s
+        # The fields LaserScan checked once in __init__, with this scan's own.
+        scan = _new_object(LaserScan)
+        _set_attr(scan, "__dict__", {**self._scan_fields, "ranges_m": out, "stamp_s": stamp_s})
         return scan
 
     def _checked_scan(self, ranges: npt.NDArray[np.float64], stamp_s: Any) -> LaserScan:
