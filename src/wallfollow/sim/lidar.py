@@ -1443,6 +1443,8 @@ def _compiled_entry(dispatcher: Any, args: tuple[Any, ...]) -> Any:
         return dispatcher
 
 
+#: ``Lidar.scan`` takes its output rows from arrays of this many (``Lidar._take_row``).
+_ROW_BLOCK = 16
 _new_object = object.__new__
 _set_attr = object.__setattr__
 
@@ -1531,6 +1533,8 @@ class Lidar:
         # grid, its arrays and this lidar's packed for ``scan_ranges_packed``, and the
         # compiled function ``scan`` calls.
         self._world_copy: tuple[Any, ...] = (None,) * 7
+        # ``scan``'s output rows, handed out one per scan (``_take_row``).
+        self._rows: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]] = []
         # Every scan of this lidar shares its metadata, checked once here by LaserScan;
         # ``scan`` copies these fields instead of checking them again on every call.
         self._scan_fields = dict(
@@ -1593,6 +1597,21 @@ class Lidar:
         draws = np.zeros(n * (self._noise + self._dropout))
         args = (packed, 0.0, 0.0, 0.0, draws, np.empty(n), grid)
         return packed, _compiled_entry(scan_ranges_packed, args)
+
+    def _take_row(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """A fresh ``(n,)`` row for one scan's ranges: writeable for the compiled call
+        and the read-only view of it the scan keeps. Rows come ``_ROW_BLOCK`` at a time
+        from one array, which spares every scan allocating its array and marking it
+        read-only (together about as much as the rest of the wrapper); a scan's ranges
+        then keep that block alive. ``list.pop`` hands a row to one thread only."""
+        try:
+            return self._rows.pop()
+        except IndexError:
+            block = np.empty((_ROW_BLOCK, self._params.num_beams))
+            frozen = block.view()
+            frozen.flags.writeable = False
+            self._rows = list(zip(block, frozen, strict=True))
+            return self._rows.pop()
 
     def sensor_pose(self, pose: Any) -> Pose:
         """World-frame pose of the sensor for a robot at ``pose`` (mount offset applied)."""
@@ -1672,10 +1691,10 @@ class Lidar:
             else:  # not a World: packed on every call, as it may change between them
                 packed = pack_scan(seg, circ, self._settings, self._beam_cos, self._beam_sin)
                 call = scan_ranges_packed
-        n = self._params.num_beams
         draws = _NO_DRAWS
         if self._noisy:
             self._check_rng(rng)
+            n = self._params.num_beams
             # numpy draws the variates (the stream numba's Generator reproduces on the
             # compiled path), so the compiled call takes plain arrays.
             if self._noise and self._dropout:
@@ -1684,15 +1703,17 @@ class Lidar:
                 draws = rng.standard_normal(n)  # type: ignore[union-attr]
             else:
                 draws = rng.random(n)  # type: ignore[union-attr]
-        out = np.empty(n)
+        try:
+            out, ranges = self._rows.pop()  # ``_take_row``, inline for the common case
+        except IndexError:
+            out, ranges = self._take_row()
         call(packed, x, y, yaw, draws, out, grid)
         if stamp_s is not None and not (type(stamp_s) is float and stamp_s - stamp_s == 0.0):
             # Another type or a bad value: LaserScan converts it or says what is wrong.
-            return self._checked_scan(out, stamp_s)
-        out.setflags(write=False)  # a third of the cost of ``out.flags.writeable = False``
+            return self._checked_scan(ranges, stamp_s)
         # The fields LaserScan checked once in __init__, with this scan's own.
         scan = _new_object(LaserScan)
-        _set_attr(scan, "__dict__", {**self._scan_fields, "ranges_m": out, "stamp_s": stamp_s})
+        _set_attr(scan, "__dict__", {**self._scan_fields, "ranges_m": ranges, "stamp_s": stamp_s})
         return scan
 
     def _checked_scan(self, ranges: npt.NDArray[np.float64], stamp_s: Any) -> LaserScan:
