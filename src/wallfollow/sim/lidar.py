@@ -68,6 +68,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
+import numba
 import numpy as np
 import numpy.typing as npt
 from numba import njit
@@ -98,6 +99,7 @@ __all__ = [
     "finish_ranges",
     "finish_ranges_drawn",
     "finish_ranges_noisy",
+    "pack_scan",
     "scan_ranges",
     "scan_ranges_drawn",
     "scan_ranges_many",
@@ -134,6 +136,12 @@ _WINDOW_PAD_RAD = 1e-4
 # (2 eps / near) is at most _NEAR_PAD_RAD.
 _NEAR_PAD_M = 1e-4
 _NEAR_PAD_RAD = 2.0 * EPS_T_M / _NEAR_PAD_M
+# ``cast_ranges_dirs`` first drops a segment whose bounding box lies outside the square of
+# half-side ``range_max_m + _BOX_PAD_M`` around the sensor (world frame, no rotation, no
+# division): every point of it is then farther than ``range_max_m + _BOX_PAD_M``, and the
+# exact test in the sensor frame, whose rounding is ~1e-16 of the world's coordinates,
+# skips it too. The pad is far above that rounding for any world up to ~1e8 m.
+_BOX_PAD_M = 1e-6
 # atan(a) ~ a * sum_k C_k a^(2k) on [0, 1]: a near-minimax fit (Lawson-weighted least
 # squares), max error 1.7e-6 rad.
 _ATAN_C0 = 0.9999772220688752
@@ -653,6 +661,25 @@ def _segment_in_sensor_frame(
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _segment_outside_box(
+    segments: npt.NDArray[np.float64],
+    j: int,
+    x_lo: float,
+    x_hi: float,
+    y_lo: float,
+    y_hi: float,
+) -> bool:
+    """Whether segment ``j``'s bounding box misses the box ``[x_lo, x_hi] x [y_lo,
+    y_hi]`` (world frame). One branch for the four tests (``|``, not ``or``), as the
+    outcome of each is as hard to predict as the next."""
+    x0 = segments[j, 0]
+    y0 = segments[j, 1]
+    x1 = segments[j, 2]
+    y1 = segments[j, 3]
+    return (min(x0, x1) > x_hi) | (max(x0, x1) < x_lo) | (min(y0, y1) > y_hi) | (max(y0, y1) < y_lo)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _segment_window(
     ax: float,
     ay: float,
@@ -795,7 +822,14 @@ def cast_ranges_dirs(
     inv_inc = 1.0 / abs(angle_increment_rad)
     forward = angle_increment_rad > 0.0
     rmax2 = range_max_m * range_max_m
+    # The box test (``_BOX_PAD_M``) is a cheaper first cull than the exact one, which
+    # decides for what it keeps.
+    reach = range_max_m + _BOX_PAD_M
+    x_lo, x_hi = ox_m - reach, ox_m + reach
+    y_lo, y_hi = oy_m - reach, oy_m + reach
     for j in range(segments.shape[0]):
+        if _segment_outside_box(segments, j, x_lo, x_hi, y_lo, y_hi):
+            continue
         ax, ay, bx, by = _segment_in_sensor_frame(segments, j, ox_m, oy_m, cy, sy)
         kind, k_lo, k_hi, turn = _segment_window(
             ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward
@@ -1149,6 +1183,42 @@ def scan_ranges(
     )
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _finish_drawn(
+    true_m: npt.NDArray[np.float64],
+    range_min_m: float,
+    range_max_m: float,
+    noise_sigma_m: float,
+    dropout_prob: float,
+    no_return_value: float,
+    too_close_value: float,
+    normals: npt.NDArray[np.float64],
+    uniforms: npt.NDArray[np.float64],
+    out: npt.NDArray[np.float64],
+) -> None:
+    """``finish_ranges_drawn``'s loops, inlined into its callers: where a caller passes
+    one array as both ``true_m`` and ``out``, LLVM sees they are the same and vectorises
+    the loops; through a call it cannot tell, checks for overlap at run time and, as
+    they overlap, runs them one beam at a time."""
+    # Selects, no branches, and the noise test outside the loops, so that LLVM
+    # vectorises them. A hit's clip is the identity without noise.
+    n = true_m.shape[0]
+    if noise_sigma_m > 0.0:
+        for k in range(n):
+            r = true_m[k]
+            v = min(range_max_m, max(range_min_m, r + noise_sigma_m * normals[k]))
+            v = no_return_value if r > range_max_m else v
+            out[k] = too_close_value if r < range_min_m else v
+    else:
+        for k in range(n):
+            r = true_m[k]
+            v = no_return_value if r > range_max_m else r
+            out[k] = too_close_value if r < range_min_m else v
+    if dropout_prob > 0.0:
+        for k in range(n):
+            out[k] = no_return_value if uniforms[k] < dropout_prob else out[k]
+
+
 @njit(cache=True, error_model="numpy")
 def finish_ranges_drawn(
     true_m: npt.NDArray[np.float64],
@@ -1172,23 +1242,10 @@ def finish_ranges_drawn(
     ``[range_min_m, range_max_m]``; a beam whose uniform is below ``dropout_prob``
     reports ``no_return_value``.
     """
-    # Selects, no branches, and the noise test outside the loops, so that LLVM
-    # vectorises them. A hit's clip is the identity without noise.
-    n = true_m.shape[0]
-    if noise_sigma_m > 0.0:
-        for k in range(n):
-            r = true_m[k]
-            v = min(range_max_m, max(range_min_m, r + noise_sigma_m * normals[k]))
-            v = no_return_value if r > range_max_m else v
-            out[k] = too_close_value if r < range_min_m else v
-    else:
-        for k in range(n):
-            r = true_m[k]
-            v = no_return_value if r > range_max_m else r
-            out[k] = too_close_value if r < range_min_m else v
-    if dropout_prob > 0.0:
-        for k in range(n):
-            out[k] = no_return_value if uniforms[k] < dropout_prob else out[k]
+    _finish_drawn(
+        true_m, range_min_m, range_max_m, noise_sigma_m, dropout_prob, no_return_value,
+        too_close_value, normals, uniforms, out,
+    )  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy")
@@ -1221,7 +1278,7 @@ def scan_ranges_drawn(
         segments, circles, grid, ox, oy, oyaw, settings[S_ANGLE_MIN], settings[S_INC],
         beam_cos, beam_sin, settings[S_RMAX], out,
     )  # fmt: skip
-    finish_ranges_drawn(
+    _finish_drawn(
         out,
         settings[S_RMIN],
         settings[S_RMAX],
@@ -1237,36 +1294,37 @@ def scan_ranges_drawn(
 
 @njit(cache=True, error_model="numpy")
 def scan_ranges_packed(
-    world_flat: npt.NDArray[np.float64],
+    packed: npt.NDArray[np.float64],
     x_m: float,
     y_m: float,
     yaw_rad: float,
-    table: npt.NDArray[np.float64],
     draws: npt.NDArray[np.float64],
     out: npt.NDArray[np.float64],
     grid: SegmentGrid | None = None,
 ) -> None:
-    """``scan_ranges_drawn`` with its arrays packed into three, ``Lidar.scan``'s one
-    compiled call: numba's dispatcher types and unboxes every argument on every call,
-    so fewer arguments are a cheaper call.
+    """``scan_ranges_drawn`` with the world and the lidar packed into one array,
+    ``Lidar.scan``'s one compiled call: numba's dispatcher types and unboxes every
+    argument on every call, so fewer arguments are a cheaper call.
 
-    ``world_flat`` is ``M, K``, the ``(M, 4)`` segments and the ``(K, 3)`` circles,
-    flattened (``Lidar`` builds it once per world); ``table`` the ``settings`` followed
-    by the ``(n,)`` beam cosines and sines; ``draws`` the scan's ``n`` standard normals
-    (when ``noise_sigma_m > 0``) followed by its ``n`` uniforms (when ``dropout_prob >
-    0``); ``out`` and ``grid`` as for ``scan_ranges_drawn``.
+    ``packed`` is ``M, K``, the ``(M, 4)`` segments and the ``(K, 3)`` circles flattened,
+    then the ``settings`` and the ``(n,)`` beam cosines and sines (``Lidar`` builds it
+    once per world, ``pack_scan``); ``draws`` the scan's ``n`` standard normals (when
+    ``noise_sigma_m > 0``) followed by its ``n`` uniforms (when ``dropout_prob > 0``);
+    ``out`` and ``grid`` as for ``scan_ranges_drawn``.
     """
-    m = int(world_flat[0])
-    k = int(world_flat[1])
-    segments = world_flat[2 : 2 + 4 * m].reshape((m, 4))
-    circles = world_flat[2 + 4 * m : 2 + 4 * m + 3 * k].reshape((k, 3))
+    m = int(packed[0])
+    k = int(packed[1])
+    segments = packed[2 : 2 + 4 * m].reshape((m, 4))
+    circles = packed[2 + 4 * m : 2 + 4 * m + 3 * k].reshape((k, 3))
     n = out.shape[0]
+    t = 2 + 4 * m + 3 * k
     num = len(SETTINGS_FIELDS)
-    settings = table[:num]
+    settings = packed[t : t + num]
+    t += num
     used = n if settings[S_NOISE] > 0.0 else 0
     scan_ranges_drawn(
-        segments, circles, x_m, y_m, yaw_rad, settings, table[num : num + n],
-        table[num + n : num + 2 * n], draws[:used], draws[used:], out, grid,
+        segments, circles, x_m, y_m, yaw_rad, settings, packed[t : t + n],
+        packed[t + n : t + 2 * n], draws[:used], draws[used:], out, grid,
     )  # fmt: skip
 
 
@@ -1359,13 +1417,36 @@ def world_arrays(world: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.fl
     return seg, circ
 
 
-def _flat_world(
-    segments: npt.NDArray[np.float64], circles: npt.NDArray[np.float64]
+def pack_scan(
+    segments: npt.NDArray[np.float64],
+    circles: npt.NDArray[np.float64],
+    settings: npt.NDArray[np.float64],
+    beam_cos: npt.NDArray[np.float64],
+    beam_sin: npt.NDArray[np.float64],
 ) -> npt.NDArray[np.float64]:
-    """The ``world_flat`` of ``scan_ranges_packed``: ``M, K``, then the segments and the
-    circles flattened."""
+    """The ``packed`` array of ``scan_ranges_packed``: ``M, K``, the segments and the
+    circles flattened, the settings (``LidarParams.settings_vector``), the beam cosines
+    and sines."""
     head = np.array([segments.shape[0], circles.shape[0]], dtype=np.float64)
-    return np.concatenate((head, segments.ravel(), circles.ravel()))
+    return np.concatenate((head, segments.ravel(), circles.ravel(), settings, beam_cos, beam_sin))
+
+
+def _compiled_entry(dispatcher: Any, args: tuple[Any, ...]) -> Any:
+    """The compiled function ``dispatcher(*args)`` runs (compiled or loaded from numba's
+    cache by this call), to be called with arguments of exactly those types: it skips
+    the dispatcher's per-call typing of every argument, about half the cost of a call
+    with six. ``dispatcher`` itself where numba does not expose it."""
+    dispatcher(*args)
+    try:
+        return dispatcher.overloads[tuple(numba.typeof(a) for a in args)].entry_point
+    except (AttributeError, KeyError, TypeError):
+        return dispatcher
+
+
+#: ``Lidar.scan`` takes its output rows from arrays of this many (``Lidar._take_row``).
+_ROW_BLOCK = 16
+_new_object = object.__new__
+_set_attr = object.__setattr__
 
 
 def _readonly_view(a: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -1444,14 +1525,16 @@ class Lidar:
         self._beam_cos = beam_cos
         self._beam_sin = beam_sin
         self._settings = params.settings_vector()
-        self._table = np.concatenate((self._settings, beam_cos, beam_sin))
         self._noise = params.noise_sigma_m > 0.0
         self._dropout = params.dropout_prob > 0.0
         self._noisy = self._noise or self._dropout
         self._views = tuple(_readonly_view(a) for a in (beam_cos, beam_sin, self._settings))
-        # The last World scanned, writeable copies of its (read-only) arrays, its grid,
-        # and its arrays packed for ``scan_ranges_packed``.
-        self._world_copy: tuple[Any, ...] = (None, None, None, None, None, None)
+        # The last World scanned (its read-only arrays), writeable copies of them, its
+        # grid, its arrays and this lidar's packed for ``scan_ranges_packed``, and the
+        # compiled function ``scan`` calls.
+        self._world_copy: tuple[Any, ...] = (None,) * 7
+        # ``scan``'s output rows, handed out one per scan (``_take_row``).
+        self._rows: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]] = []
         # Every scan of this lidar shares its metadata, checked once here by LaserScan;
         # ``scan`` copies these fields instead of checking them again on every call.
         self._scan_fields = dict(
@@ -1500,9 +1583,35 @@ class Lidar:
         grid = None
         if seg.shape[0] + circ.shape[0] > CULL_MIN_ITEMS and grid_cells(world.grid) > 1:
             grid = world.grid
-        last = (seg, circ, seg.copy(), circ.copy(), grid, _flat_world(seg, circ))
-        self._world_copy = last  # one assignment: a thread sees the old one or the new
-        return last[2], last[3], last[4]
+        seg_copy, circ_copy = seg.copy(), circ.copy()
+        packed, call = self._packed_call(seg_copy, circ_copy, grid)
+        # One assignment: a thread sees the old world or the new one.
+        self._world_copy = (seg, circ, seg_copy, circ_copy, grid, packed, call)
+        return seg_copy, circ_copy, grid
+
+    def _packed_call(self, seg: Any, circ: Any, grid: Any) -> tuple[Any, Any]:
+        """``scan_ranges_packed``'s ``packed`` for this world and the compiled function
+        to call it with (``_compiled_entry``)."""
+        packed = pack_scan(seg, circ, self._settings, self._beam_cos, self._beam_sin)
+        n = self._params.num_beams
+        draws = np.zeros(n * (self._noise + self._dropout))
+        args = (packed, 0.0, 0.0, 0.0, draws, np.empty(n), grid)
+        return packed, _compiled_entry(scan_ranges_packed, args)
+
+    def _take_row(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """A fresh ``(n,)`` row for one scan's ranges: writeable for the compiled call
+        and the read-only view of it the scan keeps. Rows come ``_ROW_BLOCK`` at a time
+        from one array, which spares every scan allocating its array and marking it
+        read-only (together about as much as the rest of the wrapper); a scan's ranges
+        then keep that block alive. ``list.pop`` hands a row to one thread only."""
+        try:
+            return self._rows.pop()
+        except IndexError:
+            block = np.empty((_ROW_BLOCK, self._params.num_beams))
+            frozen = block.view()
+            frozen.flags.writeable = False
+            self._rows = list(zip(block, frozen, strict=True))
+            return self._rows.pop()
 
     def sensor_pose(self, pose: Any) -> Pose:
         """World-frame pose of the sensor for a robot at ``pose`` (mount offset applied)."""
@@ -1573,15 +1682,19 @@ class Lidar:
             x, y, yaw = _pose_xyz(pose)
         last = self._world_copy
         if type(world) is World and world.segments is last[0] and world.circles is last[1]:
-            flat, grid = last[5], last[4]  # the World scanned last, as is common
+            packed, grid, call = last[5], last[4], last[6]  # the World scanned last: common
         else:
             seg, circ, grid = self._world_arrays(world)
             last = self._world_copy
-            flat = last[5] if last[2] is seg else _flat_world(seg, circ)
-        n = self._params.num_beams
+            if last[2] is seg:
+                packed, call = last[5], last[6]
+            else:  # not a World: packed on every call, as it may change between them
+                packed = pack_scan(seg, circ, self._settings, self._beam_cos, self._beam_sin)
+                call = scan_ranges_packed
         draws = _NO_DRAWS
         if self._noisy:
             self._check_rng(rng)
+            n = self._params.num_beams
             # numpy draws the variates (the stream numba's Generator reproduces on the
             # compiled path), so the compiled call takes plain arrays.
             if self._noise and self._dropout:
@@ -1590,20 +1703,17 @@ class Lidar:
                 draws = rng.standard_normal(n)  # type: ignore[union-attr]
             else:
                 draws = rng.random(n)  # type: ignore[union-attr]
-        out = np.empty(n)
-        if grid is None:
-            scan_ranges_packed(flat, x, y, yaw, self._table, draws, out)
-        else:
-            scan_ranges_packed(flat, x, y, yaw, self._table, draws, out, grid)
+        try:
+            out, ranges = self._rows.pop()  # ``_take_row``, inline for the common case
+        except IndexError:
+            out, ranges = self._take_row()
+        call(packed, x, y, yaw, draws, out, grid)
         if stamp_s is not None and not (type(stamp_s) is float and stamp_s - stamp_s == 0.0):
             # Another type or a bad value: LaserScan converts it or says what is wrong.
-            return self._checked_scan(out, stamp_s)
-        out.setflags(write=False)  # a third of the cost of ``out.flags.writeable = False``
-        scan = object.__new__(LaserScan)
-        fields_ = vars(scan)
-        fields_.update(self._scan_fields)
-        fields_["ranges_m"] = out
-        fields_["stamp_s"] = stamp_s
+            return self._checked_scan(ranges, stamp_s)
+        # The fields LaserScan checked once in __init__, with this scan's own.
+        scan = _new_object(LaserScan)
+        _set_attr(scan, "__dict__", {**self._scan_fields, "ranges_m": ranges, "stamp_s": stamp_s})
         return scan
 
     def _checked_scan(self, ranges: npt.NDArray[np.float64], stamp_s: Any) -> LaserScan:
