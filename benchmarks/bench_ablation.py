@@ -4,7 +4,8 @@ Runs, on the train worlds x both profiles x seeds, the paper's DVW, dvw-plus, dv
 with one strategy put back to the paper's ("- X"; points where the preset is the
 paper's are skipped), dvw-plus with its steering gains scheduled with the speed,
 without the probe's lookahead, with the probe and gain of a late drive on every drive
-(without the delay-aware lead and gain), without the outer-corner rule and without
+(without the delay-aware lead and gain), with the ideal drive's lateral limit on every
+drive (without the delay-aware lateral limit), without the outer-corner rule and without
 the end-on rule of its measure, without the target's turn round an obstacle it cannot
 pass, without its pass room (``room_m`` 0: a gap of twice the half width is passed,
 0.12 m from each side) and without its column rule (``apart_m`` 0: an obstacle reaching
@@ -39,6 +40,7 @@ from wallfollow.bench.grid import build_grid
 from wallfollow.control.strategies import (
     DVW_PLUS,
     PAPER,
+    ClearanceSpeed,
     FittedLine,
     FixedGainPD,
     NearestSurface,
@@ -85,6 +87,9 @@ def variants() -> dict[str, Strategies]:
     out["dvw-plus - column rule (only an obstacle beyond the track is turned round)"] = DVW_PLUS.replace(
         target=no_apart
     )
+    speed = {k: v for k, v in preset["speed"].items() if k != "kind"}
+    ideal_lat = ClearanceSpeed(**{**speed, "lat_delay_soften_per_s": 0.0})
+    out["dvw-plus - delay-aware lateral limit (1.2 m/s^2 on every drive)"] = DVW_PLUS.replace(speed=ideal_lat)
     out["earlier preset (eq. 12 on the fitted line)"] = DVW_PLUS.replace(measure=FittedLine(), steer=PaperPD())
     for p in changed:
         out[f"paper + {p}"] = PAPER.replace(**{p: getattr(DVW_PLUS, p)})

@@ -593,6 +593,28 @@ def test_fixed_gain_softens_its_distance_gain_with_the_drive_delay() -> None:
     assert e.value.field == "steer.delay_soften_per_s"
 
 
+def test_clearance_speed_lowers_its_lateral_limit_with_the_drive_delay() -> None:
+    # A free corridor and a hard turn (dv 0.3 m/s: w = 2 dv / axle): the lateral term
+    # decides, lat_accel / w on an ideal drive, half of it on a 0.2 s late drive.
+    scan = LaserScan(-math.pi, math.radians(1.0), np.full(360, np.inf), 0.05, 5.0)
+    spd = st.ClearanceSpeed(lat_accel_mps2=1.2, accel_mps2=100.0, lat_delay_soften_per_s=5.0)
+    ideal, late = DVWParams(), DVWParams(drive_delay_s=0.2)
+    w = 2.0 * 0.3 / ideal.axle_m
+    for params, want in ((ideal, 1.2 / w), (late, 0.6 / w)):
+        law = spd.bind(params, 0.1)
+        law.finish(params.v_max_mps, 0.0, False)  # at speed: the accel limit is not the one
+        v, _ = law.speed(scan, 0.3)
+        assert v == pytest.approx(min(want, params.v_max_mps))
+    # 0 keeps the limit whatever the delay.
+    plain = st.ClearanceSpeed(lat_accel_mps2=1.2, accel_mps2=100.0).bind(late, 0.1)
+    plain.finish(late.v_max_mps, 0.0, False)
+    assert plain.speed(scan, 0.3)[0] == pytest.approx(min(1.2 / w, late.v_max_mps))
+    assert st.DVW_PLUS.speed.lat_delay_soften_per_s == 5.0
+    with pytest.raises(ConfigError) as e:
+        st.ClearanceSpeed(lat_delay_soften_per_s=-0.1)
+    assert e.value.field == "speed.lat_delay_soften_per_s"
+
+
 def test_dvw_plus_preset_on_a_late_drive_takes_a_longer_probe_and_softer_gain() -> None:
     # The 0.2 s delay of paper-robot: a 0.6 s probe and a gain of 2, on an ideal drive
     # a 0.45 s probe and a gain of 4.

@@ -131,7 +131,7 @@ DVW_PLUS = Strategies(
     fit=LeastSquaresFit(),
     measure=NearestSurface(lookahead_s=0.45, delay_lead=0.75),
     target=PassClearance(),
-    speed=ClearanceSpeed(),
+    speed=ClearanceSpeed(lat_delay_soften_per_s=5.0),
     derivative=FilteredRate(),
     steer=FixedGainPD(k_d_per_m2=4.0, delay_soften_per_s=5.0),
     lost_wall=ArcRecovery(),

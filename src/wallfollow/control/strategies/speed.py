@@ -269,6 +269,11 @@ class ClearanceSpeed:
         blocked_turn_w_radps: smallest yaw rate while the corridor is blocked
             (``v = 0``), rad/s (>= 0; see ``blocked_turn``). 0 leaves eq. (12)'s turn
             alone, which can deadlock at an obstacle on the corridor's edge.
+        lat_delay_soften_per_s: how fast the lateral limit falls with the drive's delay
+            (``DVWParams.drive_delay_s``): ``lat_accel / (1 + soften * delay)``, 1/s
+            (>= 0; 0 keeps it whatever the delay). A drive that turns ``delay`` late
+            runs on ``v * delay`` before a turn it was sent takes hold, so in a tight
+            turn next to an obstacle it needs a lower speed than an ideal drive.
     """
 
     half_width_m: float = 0.32
@@ -278,10 +283,12 @@ class ClearanceSpeed:
     accel_mps2: float = 1.5
     lat_accel_mps2: float = 1.2
     blocked_turn_w_radps: float = 0.5
+    lat_delay_soften_per_s: float = 0.0
 
     def __post_init__(self) -> None:
+        zero_ok = ("blocked_turn_w_radps", "lat_delay_soften_per_s")
         for f in fields(self):
-            check_field("speed", f.name, getattr(self, f.name), low=0.0, strict=f.name != "blocked_turn_w_radps")
+            check_field("speed", f.name, getattr(self, f.name), low=0.0, strict=f.name not in zero_ok)
             object.__setattr__(self, f.name, float(getattr(self, f.name)))
         if self.cone_deg > 90.0:
             raise ConfigError(f"must be <= 90, got {self.cone_deg}", field="speed.cone_deg")
@@ -300,6 +307,7 @@ class _ClearanceSpeedLaw:
         self._p = params
         self._dt_s = dt_s
         self._side = params.side_sign
+        self._lat_accel_mps2 = spd.lat_accel_mps2 / (1.0 + spd.lat_delay_soften_per_s * params.drive_delay_s)
         self._key: tuple[float, float, int] | None = None
         self._cone: tuple[npt.NDArray[np.intp], npt.NDArray[np.float64], npt.NDArray[np.float64]] = (
             np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros(0)
@@ -322,7 +330,7 @@ class _ClearanceSpeedLaw:
         v = clearance_speed(
             free, dv_mps, self._v_prev, self._dt_s,
             v_max_mps=p.v_max_mps, r_safe_m=p.r_safe_m, ttc_s=s.ttc_s, decel_mps2=s.decel_mps2,
-            accel_mps2=s.accel_mps2, lat_accel_mps2=s.lat_accel_mps2, axle_m=p.axle_m,
+            accel_mps2=s.accel_mps2, lat_accel_mps2=self._lat_accel_mps2, axle_m=p.axle_m,
         )  # fmt: skip
         return v, free
 
