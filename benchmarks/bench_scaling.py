@@ -1,5 +1,6 @@
 """How sweeps scale with worker processes: ``run_fast_many``, ``wallfollow bench``'s
-process pool and a Dask LocalCluster, for 1..N workers (target: 2 workers >= 1.7x one).
+process pool and a Dask LocalCluster, for 1..N workers (target: 2 workers >= 1.7x one on
+``run_fast_many`` and on the bench pool; the Dask curve is shown, with no target).
 
 Run: ``.venv/bin/python benchmarks/bench_scaling.py [--max-workers N] [--repeats 5]
 [--episodes 400] [--duration 120] [--bench-duration-s 60] [--no-dask] [--quick]``
@@ -60,6 +61,8 @@ from wallfollow.sim.robot import RobotParams
 from wallfollow.sim.world_loader import load_world
 
 TARGET_2_WORKERS = 1.7
+#: The sweeps the target judges (issue: ``run_fast_many`` and ``wallfollow bench``).
+TARGETED = ("run_fast_many", "bench pool")
 BENCH_WORLDS = ("scene1", "u_turn", "corridor")
 
 
@@ -227,9 +230,15 @@ def main(argv: list[str] | None = None) -> int:
                 "this process); x = vs serial", dask, serial_s,
             )  # fmt: skip
     print(f"1-min load average after: {os.getloadavg()[0]:.1f}")
-    ok = all(r is not None and r >= TARGET_2_WORKERS for r in ratios.values())
-    shown = ", ".join(f"{name} {r:.2f}x" for name, r in ratios.items() if r is not None)
-    print(f"target: 2 workers >= {TARGET_2_WORKERS}x one: {'met' if ok else 'NOT met'} ({shown})")
+    judged = [ratios.get(name) for name in TARGETED]
+    ok = all(r is not None and r >= TARGET_2_WORKERS for r in judged)
+    shown = ", ".join(
+        f"{name} {r:.2f}x{'' if name in TARGETED else ' (shown, no target)'}"
+        for name, r in ratios.items()
+        if r is not None
+    )
+    print(f"target: 2 workers >= {TARGET_2_WORKERS}x one on {' and '.join(TARGETED)}: "
+          f"{'met' if ok else 'NOT met'} ({shown})")  # fmt: skip
     return 0 if ok else 1
 
 
