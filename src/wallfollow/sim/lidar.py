@@ -1184,42 +1184,6 @@ def scan_ranges(
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _finish_drawn(
-    true_m: npt.NDArray[np.float64],
-    range_min_m: float,
-    range_max_m: float,
-    noise_sigma_m: float,
-    dropout_prob: float,
-    no_return_value: float,
-    too_close_value: float,
-    normals: npt.NDArray[np.float64],
-    uniforms: npt.NDArray[np.float64],
-    out: npt.NDArray[np.float64],
-) -> None:
-    """``finish_ranges_drawn``'s loops, inlined into its callers: where a caller passes
-    one array as both ``true_m`` and ``out``, LLVM sees they are the same and vectorises
-    the loops; through a call it cannot tell, checks for overlap at run time and, as
-    they overlap, runs them one beam at a time."""
-    # Selects, no branches, and the noise test outside the loops, so that LLVM
-    # vectorises them. A hit's clip is the identity without noise.
-    n = true_m.shape[0]
-    if noise_sigma_m > 0.0:
-        for k in range(n):
-            r = true_m[k]
-            v = min(range_max_m, max(range_min_m, r + noise_sigma_m * normals[k]))
-            v = no_return_value if r > range_max_m else v
-            out[k] = too_close_value if r < range_min_m else v
-    else:
-        for k in range(n):
-            r = true_m[k]
-            v = no_return_value if r > range_max_m else r
-            out[k] = too_close_value if r < range_min_m else v
-    if dropout_prob > 0.0:
-        for k in range(n):
-            out[k] = no_return_value if uniforms[k] < dropout_prob else out[k]
-
-
-@njit(cache=True, error_model="numpy")
 def finish_ranges_drawn(
     true_m: npt.NDArray[np.float64],
     range_min_m: float,
@@ -1241,11 +1205,29 @@ def finish_ranges_drawn(
     (either may then be empty). A hit becomes ``r + sigma * z`` clipped to
     ``[range_min_m, range_max_m]``; a beam whose uniform is below ``dropout_prob``
     reports ``no_return_value``.
+
+    Compiled callers inline it: where a caller passes one array as both ``true_m`` and
+    ``out``, LLVM then sees they are the same and vectorises the loops; through a call
+    it cannot tell, checks for overlap at run time and, as they overlap, runs them one
+    beam at a time.
     """
-    _finish_drawn(
-        true_m, range_min_m, range_max_m, noise_sigma_m, dropout_prob, no_return_value,
-        too_close_value, normals, uniforms, out,
-    )  # fmt: skip
+    # Selects, no branches, and the noise test outside the loops, so that LLVM
+    # vectorises them. A hit's clip is the identity without noise.
+    n = true_m.shape[0]
+    if noise_sigma_m > 0.0:
+        for k in range(n):
+            r = true_m[k]
+            v = min(range_max_m, max(range_min_m, r + noise_sigma_m * normals[k]))
+            v = no_return_value if r > range_max_m else v
+            out[k] = too_close_value if r < range_min_m else v
+    else:
+        for k in range(n):
+            r = true_m[k]
+            v = no_return_value if r > range_max_m else r
+            out[k] = too_close_value if r < range_min_m else v
+    if dropout_prob > 0.0:
+        for k in range(n):
+            out[k] = no_return_value if uniforms[k] < dropout_prob else out[k]
 
 
 @njit(cache=True, error_model="numpy")
@@ -1278,7 +1260,7 @@ def scan_ranges_drawn(
         segments, circles, grid, ox, oy, oyaw, settings[S_ANGLE_MIN], settings[S_INC],
         beam_cos, beam_sin, settings[S_RMAX], out,
     )  # fmt: skip
-    _finish_drawn(
+    finish_ranges_drawn(
         out,
         settings[S_RMIN],
         settings[S_RMAX],
