@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import NamedTuple, Protocol
 
 import numpy as np
 
 from ...scan import LaserScan
 from ..dvw_params import DVWParams
-from .checks import check_field
+from .checks import check_float_fields
 
 __all__ = [
     "ArcRecovery",
@@ -203,10 +203,7 @@ class ArcRecovery:
     approach_v_mps: float = 0.3
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            strict = f.name not in ("hold_s", "approach_v_mps")
-            check_field("lost_wall", f.name, getattr(self, f.name), low=0.0, strict=strict)
-            object.__setattr__(self, f.name, float(getattr(self, f.name)))
+        check_float_fields(self, "lost_wall", zero_ok=("hold_s", "approach_v_mps"))
 
     def bind(self, params: DVWParams, dt_s: float) -> LostWallLaw:
         return _ArcRecoveryLaw(self, params, dt_s)

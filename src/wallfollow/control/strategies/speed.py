@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -13,7 +13,7 @@ from ...errors import ConfigError
 from ...scan import LaserScan
 from .. import dvw_core
 from ..dvw_params import DVWParams, beam_tables
-from .checks import check_field
+from .checks import check_float_fields
 
 __all__ = [
     "ClearanceSpeed",
@@ -286,10 +286,7 @@ class ClearanceSpeed:
     lat_delay_soften_per_s: float = 0.0
 
     def __post_init__(self) -> None:
-        zero_ok = ("blocked_turn_w_radps", "lat_delay_soften_per_s")
-        for f in fields(self):
-            check_field("speed", f.name, getattr(self, f.name), low=0.0, strict=f.name not in zero_ok)
-            object.__setattr__(self, f.name, float(getattr(self, f.name)))
+        check_float_fields(self, "speed", zero_ok=("blocked_turn_w_radps", "lat_delay_soften_per_s"))
         if self.cone_deg > 90.0:
             raise ConfigError(f"must be <= 90, got {self.cone_deg}", field="speed.cone_deg")
 

@@ -11,12 +11,12 @@ gain of one speed, so a slower robot closes it over a shorter distance.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Protocol
 
 from .. import dvw_core
 from ..dvw_params import DVWParams
-from .checks import check_field
+from .checks import check_float_fields
 
 __all__ = [
     "FixedGainPD",
@@ -104,10 +104,7 @@ class SpeedScheduledPD:
 
 def _check_gains(law: SpeedScheduledPD | FixedGainPD) -> None:
     """Every field a finite number, > 0 (``delay_soften_per_s``: >= 0), stored as float."""
-    for f in fields(law):
-        zero_ok = f.name == "delay_soften_per_s"
-        check_field("steer", f.name, getattr(law, f.name), low=0.0, strict=not zero_ok)
-        object.__setattr__(law, f.name, float(getattr(law, f.name)))
+    check_float_fields(law, "steer", zero_ok=("delay_soften_per_s",))
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ surface to keep the distance from, so the robot turns round it before it gets th
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import NamedTuple, Protocol
 
 import numpy as np
@@ -24,7 +24,7 @@ import numpy.typing as npt
 from ...errors import ConfigError
 from ...scan import LaserScan
 from ..dvw_params import DVWParams
-from .checks import check_field
+from .checks import check_float_fields
 from .measure import Measurement, nearest_surface
 
 __all__ = ["PassClearance", "Target", "TargetLaw", "TargetStrategy", "WallDistance", "pass_target", "wall_frame"]
@@ -265,10 +265,7 @@ class PassClearance:
     apart_m: float = 0.2
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            strict = f.name not in ("lead_m", "round_width_m", "room_m", "apart_m")
-            check_field("target", f.name, getattr(self, f.name), low=0.0, strict=strict)
-            object.__setattr__(self, f.name, float(getattr(self, f.name)))
+        check_float_fields(self, "target", zero_ok=("lead_m", "round_width_m", "room_m", "apart_m"))
         if self.room_m > self.clearance_m:
             # a pass keeps at most clearance_m from the obstacle: no gap would do
             raise ConfigError(f"must be <= clearance_m ({self.clearance_m:g}), got {self.room_m:g}", field="target.room_m")
