@@ -14,6 +14,7 @@ from ...scan import LaserScan
 from .. import dvw_core
 from ..dvw_params import DVWParams, beam_tables
 from .checks import check_float_fields
+from .steer import delay_softened_gain
 
 __all__ = [
     "ClearanceSpeed",
@@ -304,7 +305,8 @@ class _ClearanceSpeedLaw:
         self._p = params
         self._dt_s = dt_s
         self._side = params.side_sign
-        self._lat_accel_mps2 = spd.lat_accel_mps2 / (1.0 + spd.lat_delay_soften_per_s * params.drive_delay_s)
+        # The steering gain's softening (``delay_softened_gain``), applied to the limit.
+        self._lat_accel_mps2 = delay_softened_gain(spd.lat_accel_mps2, spd.lat_delay_soften_per_s, params.drive_delay_s)
         self._key: tuple[float, float, int] | None = None
         self._cone: tuple[npt.NDArray[np.intp], npt.NDArray[np.float64], npt.NDArray[np.float64]] = (
             np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros(0)
