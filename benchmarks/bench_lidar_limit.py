@@ -51,7 +51,6 @@ from bench_lidar import free_poses, map_world, room_world
 from numba import njit
 
 from wallfollow.sim.lidar import (
-    CULL_MIN_ITEMS,
     EPS_T_M,
     MIN_LENGTH_M,
     Lidar,
@@ -59,7 +58,7 @@ from wallfollow.sim.lidar import (
     cast_ranges_batch,
     scan_ranges_many,
 )
-from wallfollow.sim.spatial_index import grid_cells
+from wallfollow.sim.lidar_grid import lidar_grid_cells
 
 TARGET_FRACTION = 0.5
 PAPER = LidarParams()
@@ -192,9 +191,9 @@ def measure(world, poses: np.ndarray, lidar: Lidar, rounds: int, sample_s: float
         "limit": lambda: limit_kernel(*cands["limit"], bc, bs, q.range_max_m, out),
         "padded": lambda: limit_kernel(*cands["padded"], bc, bs, q.range_max_m, out),
     }
-    # The grid Lidar casts with: the world's, for more than CULL_MIN_ITEMS obstacles.
-    if seg.shape[0] + circ.shape[0] > CULL_MIN_ITEMS and grid_cells(world.grid) > 1:
-        grid = world.grid
+    # The grid Lidar casts with: the world's lidar grid, for more than CULL_MIN_ITEMS obstacles.
+    if lidar_grid_cells(world.lidar_grid) > 1:
+        grid = world.lidar_grid
         settings = lidar.settings.copy()
         none = np.empty((poses.shape[0], 0))
         runs["grid"] = lambda: scan_ranges_many(

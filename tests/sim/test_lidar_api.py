@@ -12,48 +12,35 @@ import numpy as np
 from numba import njit
 
 from wallfollow.sim.lidar import (
-    _ALL_BEAMS,
     _ROW_BLOCK,
-    _SKIP,
     Lidar,
     LidarParams,
-    _segment_beams,
+    _segment_cast,
     _segment_in_sensor_frame,
-    _segment_window,
-    _window_runs,
     beam_directions,
     cast_ranges_dirs,
+    cast_ranges_grid,
     finish_ranges_drawn,
     pack_scan,
     scan_ranges_drawn,
     scan_ranges_packed,
 )
+from wallfollow.sim.lidar_grid import build_lidar_grid, lidar_grid_cells
 from wallfollow.sim.world import World
 
 
 @njit(cache=False, error_model="numpy")
 def cast_without_box(segments, ox, oy, yaw, angle_min, inc, beam_cos, beam_sin, rmax, out):  # type: ignore[no-untyped-def]
     """``cast_ranges_dirs`` over segments without its box cull: the exact cull alone."""
-    n = beam_cos.shape[0]
     out[:] = math.inf
     cy, sy = math.cos(yaw), math.sin(yaw)
     inv_inc, forward = 1.0 / abs(inc), inc > 0.0
     for j in range(segments.shape[0]):
         ax, ay, bx, by = _segment_in_sensor_frame(segments, j, ox, oy, cy, sy)
-        kind, k_lo, k_hi, turn = _segment_window(
-            ax, ay, bx, by, rmax * rmax, angle_min, inv_inc, forward
+        _segment_cast(
+            ax, ay, bx, by, rmax * rmax, angle_min, inv_inc, forward, beam_cos, beam_sin, out
         )
-        if kind == _SKIP:
-            continue
-        if kind == _ALL_BEAMS:
-            _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
-            continue
-        lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
-        if lo0 <= hi0:
-            _segment_beams(ax, ay, bx, by, lo0, hi0, beam_cos, beam_sin, out)
-        if lo1 <= hi1:
-            _segment_beams(ax, ay, bx, by, lo1, hi1, beam_cos, beam_sin, out)
-    for k in range(n):
+    for k in range(out.shape[0]):
         if out[k] > rmax:
             out[k] = math.inf
 
@@ -91,6 +78,11 @@ def test_box_cull_keeps_segments_at_the_range_edge() -> None:
             cast_ranges_dirs(seg, np.zeros((0, 3)), ox, oy, yaw, *layout, got)
             assert np.isfinite(want).sum() >= q.num_beams // 5 - 1
             np.testing.assert_array_equal(got.view(np.int64), want.view(np.int64))
+            # The grid kernel's own range test (the segments are short: filed by midpoint).
+            for cell in (0.3, 1.0):
+                grid = build_lidar_grid(seg, np.zeros((0, 3)), cell)
+                cast_ranges_grid(seg, np.zeros((0, 3)), grid, ox, oy, yaw, *layout, got)
+                np.testing.assert_array_equal(got.view(np.int64), want.view(np.int64))
 
 
 def test_box_cull_on_random_worlds() -> None:
@@ -126,6 +118,7 @@ def test_scans_from_one_block_are_independent_and_read_only() -> None:
 
 def test_scan_calls_the_packed_entry_with_its_ranges() -> None:
     world = _world(5, count=200)  # over CULL_MIN_ITEMS: the grid variant
+    assert lidar_grid_cells(world.lidar_grid) > 1
     for params in (LidarParams(), LidarParams(mount_x_m=0.1, noise_sigma_m=0.02)):
         lidar = Lidar(params)
         for w in (_world(6), world):
@@ -135,7 +128,7 @@ def test_scan_calls_the_packed_entry_with_its_ranges() -> None:
             packed = pack_scan(w.segments, w.circles, lidar.settings, lidar.beam_cos,
                                lidar.beam_sin)  # fmt: skip
             got = np.empty(params.num_beams)
-            grid = w.grid if w is world else None
+            grid = w.lidar_grid if w is world else None
             scan_ranges_packed(packed, 0.3, -0.2, 1.1, draws, got, grid)
             np.testing.assert_array_equal(scan.ranges_m, got)
 

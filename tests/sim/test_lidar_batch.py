@@ -164,7 +164,7 @@ def test_packed_scan_is_the_drawn_scan(noise: float, dropout: float) -> None:
         np.array(a)
         for a in (world.segments, world.circles, lidar.settings, lidar.beam_cos, lidar.beam_sin)
     )
-    for grid in (None, world.grid):
+    for grid in (None, world.lidar_grid):
         want, got = np.empty(50), np.full(50, 7.0)
         drawn_args = (seg, circ, 0.3, -0.2, 1.1, settings_)
         scan_ranges_drawn(*drawn_args, bc, bs, normals, uniforms, want, grid)

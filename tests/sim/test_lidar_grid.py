@@ -1,8 +1,8 @@
-"""wallfollow.sim.lidar.cast_ranges_grid: the cast over what the grid lists in range gives
-the ranges of the cast over the whole world (``cast_ranges_dirs``) bit for bit, on random
-worlds, cell sizes and poses, and on the measure-zero cases: beams through segment end
-points, segments on cell borders, beams along segments, a sensor on a segment or inside a
-circle; the scan functions and ``Lidar`` that take the grid see the same."""
+"""wallfollow.sim.lidar.cast_ranges_grid: the cast over what the lidar grid files in reach
+gives the ranges of the cast over the whole world (``cast_ranges_dirs``) bit for bit, on
+random worlds, cell sizes and poses, and on the measure-zero cases: beams through segment
+end points, segments on cell borders, beams along segments, a sensor on a segment or
+inside a circle; the scan functions and ``Lidar`` that take the grid see the same."""
 
 from __future__ import annotations
 
@@ -13,7 +13,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wallfollow.sim.lidar import (
-    CULL_MIN_ITEMS,
     Lidar,
     LidarParams,
     cast_ranges_dirs,
@@ -22,7 +21,7 @@ from wallfollow.sim.lidar import (
     scan_ranges_drawn,
     scan_ranges_many,
 )
-from wallfollow.sim.spatial_index import PAD_M, build_grid, grid_cells
+from wallfollow.sim.lidar_grid import CULL_MIN_ITEMS, build_lidar_grid, lidar_grid_cells
 from wallfollow.sim.world import World
 
 LAYOUTS = {
@@ -52,25 +51,32 @@ def _casts(seg, circ, grid, ox, oy, yaw, q: LidarParams, rmax: float):
 @st.composite
 def worlds(draw: st.DrawFn) -> tuple[np.ndarray, np.ndarray, float]:
     """Random segments (axis-aligned map runs, or any direction; some of zero length),
-    a frame from the origin so that cell borders lie at ``-PAD_M + i * cell``, some
-    segments with end points on those borders, circles, and the cell size."""
+    a frame from the origin, circles inside it, so that the grid's cell borders lie at
+    ``i * cell``, some segments with end points or midpoints on those borders, and the
+    cell size."""
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     cell = draw(st.sampled_from([0.05, 0.25, 0.5, 1.0, 2.5]))
     n = draw(st.integers(1, 80))
     a = rng.uniform(0.0, 12.0, (n, 2))
-    if draw(st.booleans()):
-        a = -PAD_M + np.round(a / cell) * cell  # end points on cell borders and corners
+    on_border = draw(st.sampled_from(["no", "end points", "midpoints"]))
+    if on_border == "end points":
+        a = np.round(a / cell) * cell  # end points on cell borders and corners
     length = rng.exponential(draw(st.sampled_from([0.05, 0.5, 3.0])), n)
     if draw(st.booleans()):
         angle = rng.integers(0, 4, n) * (math.pi / 2)
     else:
         angle = rng.uniform(0.0, 2.0 * math.pi, n)
     length[rng.random(n) < 0.05] = 0.0
-    b = a + np.column_stack((length * np.cos(angle), length * np.sin(angle)))
+    half = 0.5 * np.column_stack((length * np.cos(angle), length * np.sin(angle)))
+    if on_border == "midpoints":
+        a = np.round(a / cell) * cell + half  # the cell of the midpoint is on a border
+    b = np.clip(a + 2.0 * half, 0.0, 12.0)
+    a = np.clip(a, 0.0, 12.0)
     frame = np.array([[0.0, 0.0, 12.0, 0.0], [0.0, 0.0, 0.0, 12.0]])
     seg = np.vstack((frame, np.column_stack((a, b))))
     k = draw(st.integers(0, 4))
-    circ = np.column_stack((rng.uniform(0.0, 12.0, (k, 2)), rng.uniform(0.05, 1.5, k)))
+    r = rng.uniform(0.05, 1.5, k)
+    circ = np.column_stack((rng.uniform(r, 12.0 - r, (2, k)).T, r))
     return np.ascontiguousarray(seg), np.ascontiguousarray(circ.reshape(-1, 3)), cell
 
 
@@ -85,7 +91,8 @@ def worlds(draw: st.DrawFn) -> tuple[np.ndarray, np.ndarray, float]:
 )
 def test_grid_cast_equals_the_cast_over_the_world(w, x, y, yaw, rmax, layout) -> None:
     seg, circ, cell = w
-    grid = build_grid(seg, circ, cell)
+    grid = build_lidar_grid(seg, circ, cell)
+    assert grid[0][0] == 0.0 and grid[0][1] == 0.0  # the borders the worlds aim at
     whole, culled = _casts(seg, circ, grid, x, y, yaw, LAYOUTS[layout], rmax)
     assert whole.tobytes() == culled.tobytes()
 
@@ -113,8 +120,8 @@ def test_grazing_beams_see_what_the_cast_over_the_world_sees(
     ux, uy = math.cos(theta), math.sin(theta)
     if kind == "border point":
         # Move the sensor so that the beam runs through the nearest cell corner.
-        px = -PAD_M + round((x + dist * ux) / cell) * cell
-        py = -PAD_M + round((y + dist * uy) / cell) * cell
+        px = round((x + dist * ux) / cell) * cell
+        py = round((y + dist * uy) / cell) * cell
         x, y = px - dist * ux, py - dist * uy
     else:
         px, py = x + dist * ux, y + dist * uy
@@ -125,7 +132,7 @@ def test_grazing_beams_see_what_the_cast_over_the_world_sees(
     else:
         extra = [px, py, px - extent * uy, py + extent * ux]
     seg = np.ascontiguousarray(np.vstack((seg, [extra])))
-    grid = build_grid(seg, circ, cell)
+    grid = build_lidar_grid(seg, circ, cell)
     whole, culled = _casts(seg, circ, grid, x, y, yaw, q, 5.0)
     assert whole.tobytes() == culled.tobytes()
 
@@ -137,8 +144,8 @@ def test_a_hit_at_zero_is_positive_zero_on_both_casts() -> None:
         [[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]] + [[5.0, i, 5.5, i] for i in range(20)]
     )
     circ = np.array([[3.0, 3.0, 0.5]])
-    grid = build_grid(seg, circ, 0.5)
-    assert grid_cells(grid) > 1
+    grid = build_lidar_grid(seg, circ, 0.5)
+    assert lidar_grid_cells(grid) > 1
     for ox, oy in ((0.0, 0.0), (3.0, 3.0)):
         whole, culled = _casts(seg, circ, grid, ox, oy, 0.3, LIDAR_PAPER, 5.0)
         assert whole.tobytes() == culled.tobytes()
@@ -156,7 +163,8 @@ def _big_world(seed: int = 3) -> World:
 def test_the_scan_functions_over_the_grid_equal_those_over_the_world() -> None:
     world = _big_world()
     seg, circ = np.array(world.segments), np.array(world.circles)
-    grid = world.grid
+    grid = world.lidar_grid
+    assert lidar_grid_cells(grid) > 1
     q = LidarParams(noise_sigma_m=0.01, dropout_prob=0.05, mount_x_m=0.1, range_max_m=6.0)
     lidar = Lidar(q)
     poses = np.random.default_rng(4).uniform((0.0, 0.0, -3.0), (20.0, 20.0, 3.0), (30, 3))

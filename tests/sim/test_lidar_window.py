@@ -30,7 +30,7 @@ from wallfollow.sim.lidar import (
     cast_ranges_dirs,
     cast_ranges_grid,
 )
-from wallfollow.sim.spatial_index import build_grid
+from wallfollow.sim.lidar_grid import build_lidar_grid
 
 DEG = math.pi / 180.0
 LAYOUTS = [
@@ -138,8 +138,8 @@ def test_windows_keep_every_beam_that_hits(scene) -> None:  # type: ignore[no-un
     q, origin, seg, circ = scene
     want, got, layout = casts(q, origin, seg, circ)
     np.testing.assert_array_equal(got.view(np.int64), want.view(np.int64))
-    # The grid cast runs the same windows on what its cells list.
-    grid = build_grid(seg, circ, 0.5)
+    # The grid cast decides the same windows in its own pass, on what its cells file.
+    grid = build_lidar_grid(seg, circ, 0.5)
     cast_ranges_grid(seg, circ, grid, *origin, *layout, got)
     np.testing.assert_array_equal(got.view(np.int64), want.view(np.int64))
 

@@ -16,7 +16,7 @@ which leaves them plain Python for the stepper and makes numba compile them when
 episode function calls them. The geometry queries they make (clearance, side distance)
 are the compiled kernels of ``sim.spatial_index`` over the world's grid, which the
 stepper calls too. The DVW step is ``dvw_core.compile_core(numba.njit)``, the lidar its
-own compiled ``scan_ranges`` over the same grid. The episode's loop is scan -> controller step ->
+own compiled ``scan_ranges`` over the world's lidar grid (``sim.lidar_grid``). The episode's loop is scan -> controller step ->
 actuate -> ``move_step`` -> record, the loop of ``Simulation.run``;
 ``tests/runs/test_compiled.py`` checks that both give the same trace.
 
@@ -69,6 +69,7 @@ from ..scan import LaserScan
 from ..side import side_sign
 from ..sim import geometry, lap, lidar, progress, robot, spatial_index, stepper, trace
 from ..sim.lidar import LidarParams, beam_directions, scan_ranges
+from ..sim.lidar_grid import build_lidar_grid
 from ..sim.pose import Pose
 from ..sim.progress import STUCK_MIN_PATH_M, STUCK_WINDOW_S, progress_stuck, window_steps
 from ..sim.robot import RobotParams, actuate
@@ -275,6 +276,7 @@ def _build(fingerprint: int, kind: str = "dvw") -> Any:
         seg: Any,
         circ: Any,
         grid: Any,
+        lgrid: Any,
         gx: float,
         gy: float,
         gyaw: float,
@@ -328,12 +330,12 @@ def _build(fingerprint: int, kind: str = "dvw") -> Any:
         n_coll = 0
         in_contact = False
 
-        # The lidar casts against what the grid lists within its range (the same ranges);
-        # a world of one cell is cast whole.
+        # The lidar casts what its grid files within its range (the same ranges); a
+        # world of one cell is cast whole.
         scan_ranges(
             seg, circ, x, y, yaw, lid[L_MOUNT_X], lid[L_MOUNT_Y], lid[L_MOUNT_YAW],
             lid[L_ANGLE_MIN], lid[L_INC], beam_cos, beam_sin, rmin, rmax, lid[L_NOISE],
-            lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges, grid,
+            lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges, lgrid,
         )  # fmt: skip
         stamp = 0.0
         last_j = 0
@@ -394,7 +396,7 @@ def _build(fingerprint: int, kind: str = "dvw") -> Any:
                 scan_ranges(
                     seg, circ, sx, sy, syaw, lid[L_MOUNT_X], lid[L_MOUNT_Y], lid[L_MOUNT_YAW],
                     lid[L_ANGLE_MIN], lid[L_INC], beam_cos, beam_sin, rmin, rmax, lid[L_NOISE],
-                    lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges, grid,
+                    lid[L_DROPOUT], lid[L_NO_RETURN], lid[L_TOO_CLOSE], rng, true_m, ranges, lgrid,
                 )  # fmt: skip
                 stamp = scan_stamp
                 fresh = True
@@ -564,7 +566,7 @@ def run_fast(
     seg, circ = world_arrays(world)
     pose = validate_start(world, start, robot_params.body_radius_m, seg, circ)
     return _run_checked(
-        seg, circ, _grid(world, seg, circ), pose, robot_params, lidar_params, _dvw_controller(dvw_params, lidar_params), dt, period, n,
+        seg, circ, *_grids(world, seg, circ), pose, robot_params, lidar_params, _dvw_controller(dvw_params, lidar_params), dt, period, n,
         d_wall, bool(stop_at_lap), bool(stop_on_collision), rng,
     )  # fmt: skip
 
@@ -587,22 +589,25 @@ def run_compiled(episode: Episode, controller: Any) -> Trace:
     else:
         ctrl = _baseline_controller(str(episode.controller), controller, prof.lidar)
     return _run_checked(
-        seg, circ, _grid(episode.world, seg, circ), episode.start, prof.robot, prof.lidar, ctrl, prof.dt_s, prof.scan_period_s,
+        seg, circ, *_grids(episode.world, seg, circ), episode.start, prof.robot, prof.lidar, ctrl, prof.dt_s, prof.scan_period_s,
         num_steps(episode.duration_s, prof.dt_s), episode.d_wall_m, episode.stop_at_lap,
         episode.stop_on_collision, episode.rng(),
     )  # fmt: skip
 
 
-def _grid(world: Any, seg: Any, circ: Any) -> Any:
-    """The grid of ``world``'s arrays ``seg`` and ``circ``: a ``World``'s own (built once
-    per world and kept), else one built for this episode."""
-    return world.grid if isinstance(world, World) else build_grid(seg, circ)
+def _grids(world: Any, seg: Any, circ: Any) -> tuple[Any, Any]:
+    """The grid and the lidar grid of ``world``'s arrays ``seg`` and ``circ``: a
+    ``World``'s own (built once per world and kept), else ones built for this episode."""
+    if isinstance(world, World):
+        return world.grid, world.lidar_grid
+    return build_grid(seg, circ), build_lidar_grid(seg, circ)
 
 
 def _run_checked(
     seg: Any,
     circ: Any,
     grid: Any,
+    lgrid: Any,
     pose: Pose,
     robot_params: RobotParams,
     lidar_params: LidarParams,
@@ -615,8 +620,8 @@ def _run_checked(
     stop_on_collision: bool,
     rng: np.random.Generator,
 ) -> Trace:
-    """The compiled episode on checked values (the world as its arrays and their grid,
-    a free start)."""
+    """The compiled episode on checked values (the world as its arrays, their grid and
+    their lidar grid, a free start)."""
     run_side = ctrl.side
     # numba types read-only arrays separately: a World's arrays are read-only, the same
     # World unpickled in a worker is not, and either would compile a second signature.
@@ -632,6 +637,7 @@ def _run_checked(
         seg,
         circ,
         grid,
+        lgrid,
         pose.x,
         pose.y,
         pose.yaw,

@@ -53,10 +53,11 @@ beams inside the angular interval the obstacle subtends (beams are uniformly spa
 that interval maps straight to a range of beam indices; it is padded by just what
 covers the approximate angles and the hit tolerances, and wraps around the -pi/+pi seam
 and the end of a full-circle scan). The inner loop is
-branch-free, so LLVM vectorises it. ``cast_ranges_grid`` casts only the obstacles the
-world's grid lists within range (each once), which gives the same ranges bit for bit: the
-compiled episode casts that way, and ``Lidar`` does for a ``World`` of more than
-``CULL_MIN_ITEMS`` obstacles. See ``docs/lidar.md`` for the measured rates.
+branch-free, so LLVM vectorises it. ``cast_ranges_grid`` casts only the obstacles that
+the world's lidar grid (``lidar_grid``) files within reach, in passes over all of them
+at once that LLVM vectorises too, which gives the same ranges bit for bit: the compiled
+episode casts that way, and ``Lidar`` does for a ``World`` of more than
+``lidar_grid.CULL_MIN_ITEMS`` obstacles. See ``docs/lidar.md`` for the measured rates.
 ``wallfollow.sim.lidar_reference`` holds the independent numpy caster (beams x segments,
 world frame) that the tests check the kernel against.
 """
@@ -76,12 +77,11 @@ from numba import njit
 from .._checks import float_of, unknown_key
 from ..errors import ConfigError
 from ..scan import LaserScan, covers_full_circle, last_beam_angle_rad
+from .lidar_grid import LidarGrid, lidar_grid_cells
 from .pose import Pose, as_pose
-from .spatial_index import PAD_M, SegmentGrid, grid_cells
 from .world import World
 
 __all__ = [
-    "CULL_MIN_ITEMS",
     "EPS_TANGENT",
     "EPS_T_M",
     "MIN_LENGTH_M",
@@ -153,9 +153,6 @@ _ATAN_C5 = -0.011719703939301412
 _EMPTY_CIRCLES = np.zeros((0, 3), dtype=np.float64)
 # The draws of a lidar that makes none (empty, so nothing is ever read from it).
 _NO_DRAWS = np.empty(0)
-#: ``Lidar`` casts a ``World`` of more segments and circles than this against what its
-#: grid lists in range (``cast_ranges_grid``); a smaller one whole, which is as fast.
-CULL_MIN_ITEMS = 128
 
 #: The lidar's numbers in ``LidarParams.settings_vector()``, in order: the ``settings``
 #: argument of ``scan_ranges_drawn`` and ``scan_ranges_many``.
@@ -370,13 +367,19 @@ class LidarParams:
                         raise ConfigError("cannot be combined with fov_deg", field=key)
                 fov_rad = math.radians(float_of(data["fov_deg"], "fov_deg"))
                 if "resolution_deg" in data and "num_beams" in data:
-                    raise ConfigError("give resolution_deg or num_beams with fov_deg, not both", field="num_beams")
+                    raise ConfigError(
+                        "give resolution_deg or num_beams with fov_deg, not both", field="num_beams"
+                    )
                 if "resolution_deg" not in data and "num_beams" not in data:
-                    raise ConfigError("is required with fov_deg (or num_beams)", field="resolution_deg")
+                    raise ConfigError(
+                        "is required with fov_deg (or num_beams)", field="resolution_deg"
+                    )
                 if "num_beams" in data:
                     resolution_rad = fov_rad / _steps_of_beams(kwargs.pop("num_beams"), fov_rad)
                 else:
-                    resolution_rad = math.radians(float_of(data["resolution_deg"], "resolution_deg"))
+                    resolution_rad = math.radians(
+                        float_of(data["resolution_deg"], "resolution_deg")
+                    )
                 return cls.from_fov(
                     fov_rad,
                     resolution_rad,
@@ -438,8 +441,10 @@ def _steps_of_beams(num_beams: Any, fov_rad: float) -> int:
     full = abs(fov_rad - _TWO_PI) <= 1e-9 * _TWO_PI
     steps = int(num_beams) if full else int(num_beams) - 1
     if steps < 1:
-        raise ConfigError(f"must be >= {1 if full else 2} for this field of view, got {num_beams}",
-                          field="num_beams")
+        raise ConfigError(
+            f"must be >= {1 if full else 2} for this field of view, got {num_beams}",
+            field="num_beams",
+        )
     return steps
 
 
@@ -482,25 +487,20 @@ def beam_directions(
 def _fast_atan2(y: float, x: float) -> float:
     """``atan2(y, x)`` to within ``_ATAN2_ERR_RAD`` (an odd polynomial for atan on
     [0, 1] and the octant symmetries): cheaper than libm's, and only used to pick
-    candidate beams, never for a range."""
+    candidate beams, never for a range. Selects, no branches, so that loops over it
+    vectorise (0 at the origin)."""
     ax = abs(x)
     ay = abs(y)
     hi = max(ax, ay)
-    if hi == 0.0:
-        return 0.0
-    a = min(ax, ay) / hi
+    a = min(ax, ay) / hi if hi > 0.0 else 0.0
     a2 = a * a
     r = a * (
         _ATAN_C0
         + a2 * (_ATAN_C1 + a2 * (_ATAN_C2 + a2 * (_ATAN_C3 + a2 * (_ATAN_C4 + a2 * _ATAN_C5))))
     )
-    if ay > ax:
-        r = 0.5 * math.pi - r
-    if x < 0.0:
-        r = math.pi - r
-    if y < 0.0:
-        r = -r
-    return r
+    r = 0.5 * math.pi - r if ay > ax else r
+    r = math.pi - r if x < 0.0 else r
+    return -r if y < 0.0 else r
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -648,16 +648,52 @@ _SKIP, _ALL_BEAMS, _WINDOW, _INSIDE = 0, 1, 2, 3
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _rotated(dx: float, dy: float, cy: float, sy: float) -> tuple[float, float]:
+    """The world-frame offset ``(dx, dy)`` in the frame of heading ``(cy, sy) = (cos,
+    sin)(yaw)`` (rotated by ``-yaw``), where the beam table applies."""
+    return cy * dx + sy * dy, cy * dy - sy * dx
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _segment_in_sensor_frame(
     segments: npt.NDArray[np.float64], j: int, ox_m: float, oy_m: float, cy: float, sy: float
 ) -> tuple[float, float, float, float]:
     """Segment ``j``'s end points in the frame of a sensor at ``(ox_m, oy_m)`` of heading
-    ``(cy, sy) = (cos, sin)(yaw)`` (rotated by ``-yaw``), where the beam table applies."""
-    dx0 = segments[j, 0] - ox_m
-    dy0 = segments[j, 1] - oy_m
-    dx1 = segments[j, 2] - ox_m
-    dy1 = segments[j, 3] - oy_m
-    return cy * dx0 + sy * dy0, cy * dy0 - sy * dx0, cy * dx1 + sy * dy1, cy * dy1 - sy * dx1
+    ``(cy, sy)`` (``_rotated``)."""
+    ax, ay = _rotated(segments[j, 0] - ox_m, segments[j, 1] - oy_m, cy, sy)
+    bx, by = _rotated(segments[j, 2] - ox_m, segments[j, 3] - oy_m, cy, sy)
+    return ax, ay, bx, by
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _to_sensor_frame(
+    cols: npt.NDArray[np.float64],
+    s0: int,
+    s1: int,
+    ox_m: float,
+    oy_m: float,
+    cy: float,
+    sy: float,
+    sc: npt.NDArray[np.float64],
+    nc: int,
+) -> int:
+    """Copy the segment columns ``s0..s1-1`` of ``cols`` (rows ``x0, y0, x1, y1``) into
+    the scratch ``sc`` from column ``nc`` on, in the sensor frame (as
+    ``_segment_in_sensor_frame``); returns the next free column. Slices, so that the loop
+    runs from 0 and vectorises."""
+    m = s1 - s0
+    xa = cols[0, s0:s1]
+    ya = cols[1, s0:s1]
+    xb = cols[2, s0:s1]
+    yb = cols[3, s0:s1]
+    ax = sc[_AX, nc : nc + m]
+    ay = sc[_AY, nc : nc + m]
+    bx = sc[_BX, nc : nc + m]
+    by = sc[_BY, nc : nc + m]
+    for q in range(m):
+        ax[q], ay[q] = _rotated(xa[q] - ox_m, ya[q] - oy_m, cy, sy)
+        bx[q], by[q] = _rotated(xb[q] - ox_m, yb[q] - oy_m, cy, sy)
+    return nc + m
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -670,12 +706,26 @@ def _segment_outside_box(
     y_hi: float,
 ) -> bool:
     """Whether segment ``j``'s bounding box misses the box ``[x_lo, x_hi] x [y_lo,
-    y_hi]`` (world frame). One branch for the four tests (``|``, not ``or``), as the
-    outcome of each is as hard to predict as the next."""
-    x0 = segments[j, 0]
-    y0 = segments[j, 1]
-    x1 = segments[j, 2]
-    y1 = segments[j, 3]
+    y_hi]`` (world frame, ``_box_misses``)."""
+    return _box_misses(
+        segments[j, 0], segments[j, 1], segments[j, 2], segments[j, 3], x_lo, x_hi, y_lo, y_hi
+    )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _box_misses(
+    x0: float,
+    y0: float,
+    x1: float,
+    y1: float,
+    x_lo: float,
+    x_hi: float,
+    y_lo: float,
+    y_hi: float,
+) -> bool:
+    """Whether the bounding box of the segment ``(x0, y0)-(x1, y1)`` misses the box
+    ``[x_lo, x_hi] x [y_lo, y_hi]``. One branch for the four tests (``|``, not ``or``),
+    as the outcome of each is as hard to predict as the next."""
     return (min(x0, x1) > x_hi) | (max(x0, x1) < x_lo) | (min(y0, y1) > y_hi) | (max(y0, y1) < y_lo)
 
 
@@ -752,9 +802,17 @@ def _circle_in_sensor_frame(
 ) -> tuple[float, float, float]:
     """Circle ``j``'s centre in the sensor frame (as ``_segment_in_sensor_frame``) and
     its radius."""
-    dx = circles[j, 0] - ox_m
-    dy = circles[j, 1] - oy_m
-    return cy * dx + sy * dy, cy * dy - sy * dx, circles[j, 2]
+    qx, qy = _rotated(circles[j, 0] - ox_m, circles[j, 1] - oy_m, cy, sy)
+    return qx, qy, circles[j, 2]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _circle_to_sensor_frame(
+    cols: npt.NDArray[np.float64], q: int, ox_m: float, oy_m: float, cy: float, sy: float
+) -> tuple[float, float, float]:
+    """``_circle_in_sensor_frame`` of column ``q`` of ``cols`` (rows ``cx, cy, r``)."""
+    qx, qy = _rotated(cols[0, q] - ox_m, cols[1, q] - oy_m, cy, sy)
+    return qx, qy, cols[2, q]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -788,6 +846,79 @@ def _circle_window(
     return _WINDOW, k_lo, k_hi, turn
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _segment_cast(
+    ax: float,
+    ay: float,
+    bx: float,
+    by: float,
+    rmax2: float,
+    angle_min_rad: float,
+    inv_inc: float,
+    forward: bool,
+    beam_cos: npt.NDArray[np.float64],
+    beam_sin: npt.NDArray[np.float64],
+    out: npt.NDArray[np.float64],
+) -> None:
+    """Lower ``out`` to the hits of every beam that may meet the sensor-frame segment
+    ``a-b`` (``_segment_window``; no range_max check)."""
+    n = beam_cos.shape[0]
+    kind, k_lo, k_hi, turn = _segment_window(ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward)
+    if kind == _SKIP:
+        return
+    if kind == _ALL_BEAMS:
+        _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
+        return
+    # The window may run past the seam of the scan: then it is two runs of beams.
+    lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
+    if lo0 <= hi0:
+        _segment_beams(ax, ay, bx, by, lo0, hi0, beam_cos, beam_sin, out)
+    if lo1 <= hi1:
+        _segment_beams(ax, ay, bx, by, lo1, hi1, beam_cos, beam_sin, out)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _circle_cast(
+    qx: float,
+    qy: float,
+    r: float,
+    range_max_m: float,
+    angle_min_rad: float,
+    inv_inc: float,
+    forward: bool,
+    beam_cos: npt.NDArray[np.float64],
+    beam_sin: npt.NDArray[np.float64],
+    out: npt.NDArray[np.float64],
+) -> None:
+    """Lower ``out`` to the hits of every beam that may meet the circle of sensor-frame
+    centre ``q`` and radius ``r`` (``_circle_window``), or set it to 0 for a sensor
+    inside it (a solid disc blocks every beam at once)."""
+    n = beam_cos.shape[0]
+    kind, k_lo, k_hi, turn = _circle_window(qx, qy, r, range_max_m, angle_min_rad, inv_inc, forward)
+    if kind == _SKIP:
+        return
+    if kind == _INSIDE:
+        for k in range(n):
+            out[k] = 0.0
+        return
+    if kind == _ALL_BEAMS:
+        _circle_beams(qx, qy, r, 0, n - 1, beam_cos, beam_sin, out)
+        return
+    lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
+    if lo0 <= hi0:
+        _circle_beams(qx, qy, r, lo0, hi0, beam_cos, beam_sin, out)
+    if lo1 <= hi1:
+        _circle_beams(qx, qy, r, lo1, hi1, beam_cos, beam_sin, out)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _clip_to_range(out: npt.NDArray[np.float64], range_max_m: float) -> None:
+    """Map every range beyond ``range_max_m`` (a miss is inf) to inf."""
+    for k in range(out.shape[0]):
+        if out[k] > range_max_m:
+            out[k] = math.inf
+
+
 @njit(cache=True, error_model="numpy")
 def cast_ranges_dirs(
     segments: npt.NDArray[np.float64],
@@ -814,8 +945,7 @@ def cast_ranges_dirs(
         out: ``(n,)`` float64, overwritten with the distance in metres to the nearest
             hit along each beam, ``inf`` when there is none within ``range_max_m``.
     """
-    n = beam_cos.shape[0]
-    for k in range(n):
+    for k in range(beam_cos.shape[0]):
         out[k] = math.inf
     cy = math.cos(yaw_rad)
     sy = math.sin(yaw_rad)
@@ -831,50 +961,157 @@ def cast_ranges_dirs(
         if _segment_outside_box(segments, j, x_lo, x_hi, y_lo, y_hi):
             continue
         ax, ay, bx, by = _segment_in_sensor_frame(segments, j, ox_m, oy_m, cy, sy)
-        kind, k_lo, k_hi, turn = _segment_window(
-            ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward
+        _segment_cast(
+            ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward, beam_cos, beam_sin, out
         )
-        if kind == _SKIP:
-            continue
-        if kind == _ALL_BEAMS:
-            _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
-            continue
-        # The window may run past the seam of the scan: then it is two runs of beams.
-        lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
-        if lo0 <= hi0:
-            _segment_beams(ax, ay, bx, by, lo0, hi0, beam_cos, beam_sin, out)
-        if lo1 <= hi1:
-            _segment_beams(ax, ay, bx, by, lo1, hi1, beam_cos, beam_sin, out)
     for j in range(circles.shape[0]):
         qx, qy, r = _circle_in_sensor_frame(circles, j, ox_m, oy_m, cy, sy)
-        kind, k_lo, k_hi, turn = _circle_window(
-            qx, qy, r, range_max_m, angle_min_rad, inv_inc, forward
+        _circle_cast(
+            qx, qy, r, range_max_m, angle_min_rad, inv_inc, forward, beam_cos, beam_sin, out
         )
-        if kind == _SKIP:
-            continue
-        if kind == _INSIDE:
-            # Inside a solid disc: it blocks every beam at once.
-            for k in range(n):
-                out[k] = 0.0
-            continue
-        if kind == _ALL_BEAMS:
-            _circle_beams(qx, qy, r, 0, n - 1, beam_cos, beam_sin, out)
-            continue
-        lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
-        if lo0 <= hi0:
-            _circle_beams(qx, qy, r, lo0, hi0, beam_cos, beam_sin, out)
-        if lo1 <= hi1:
-            _circle_beams(qx, qy, r, lo1, hi1, beam_cos, beam_sin, out)
-    for k in range(n):
-        if out[k] > range_max_m:
-            out[k] = math.inf
+    _clip_to_range(out, range_max_m)
+
+
+# The grid kernel's scratch rows (``cast_ranges_grid``): the candidates' end points in
+# the sensor frame, their beam window ``lo..hi``, what is left to do with them (a float,
+# so that the pass deciding it vectorises), the directions of beams ``lo`` and ``lo + 1``
+# and their hits.
+_AX, _AY, _BX, _BY, _LO, _HI, _DO, _COS0, _SIN0, _COS1, _SIN1, _HIT0, _HIT1 = range(13)
+_SCRATCH_ROWS = 13
+# ``_DO``: nothing (out of range), done by the two hits (a window of at most two beams),
+# a window of more beams (cast after), or a case the windows pass leaves to
+# ``_segment_cast`` (near the sensor, seen wide, or across the seam of the scan).
+_DO_NOTHING, _DO_TWO, _DO_RUN, _DO_SCALAR = 0.0, 1.0, 2.0, 3.0
+# A window of at most this many beams is cast one beam at a time, a wider one by the
+# vectorised ``_segment_beams``, whose set-up costs as much as several beams.
+_SHORT_RUN = 8
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _row_span(
+    j: int, ox_m: float, oy_m: float, rad: float, x0: float, y0: float, cell: float, nx: int
+) -> tuple[int, int]:
+    """The cells ``i_lo..i_hi`` of grid row ``j`` that come within ``rad`` of the sensor
+    (``i_lo > i_hi`` for none)."""
+    row_lo = y0 + j * cell
+    dy = max(row_lo - oy_m, oy_m - (row_lo + cell), 0.0)
+    if dy > rad:
+        return 1, 0
+    half = math.sqrt(rad * rad - dy * dy)
+    i_lo = max(math.floor((ox_m - half - x0) / cell), 0)
+    i_hi = min(math.floor((ox_m + half - x0) / cell), nx - 1)
+    return int(i_lo), int(i_hi)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _grid_windows(
+    sc: npt.NDArray[np.float64],
+    nc: int,
+    rmax2: float,
+    angle_min_rad: float,
+    inv_inc: float,
+    forward: bool,
+    n: int,
+) -> None:
+    """The beam window and ``_DO`` of the ``nc`` candidates in the scratch ``sc``, in one
+    pass of selects (it vectorises). Where it decides, it decides as ``_segment_window``
+    and ``_window_runs`` do, with the same floats: the segment skipped beyond
+    ``sqrt(rmax2)``, a window from the midpoint's angle, padded for a segment at least
+    ``_NEAR_PAD_M`` away; every other case is ``_DO_SCALAR``."""
+    ax_ = sc[_AX, :nc]
+    ay_ = sc[_AY, :nc]
+    bx_ = sc[_BX, :nc]
+    by_ = sc[_BY, :nc]
+    lo_ = sc[_LO, :nc]
+    hi_ = sc[_HI, :nc]
+    do_ = sc[_DO, :nc]
+    pad = _WINDOW_PAD_RAD + _NEAR_PAD_RAD
+    turn = _TWO_PI * inv_inc
+    last = n - 1.0
+    for i in range(nc):
+        ax = ax_[i]
+        ay = ay_[i]
+        bx = bx_[i]
+        by = by_[i]
+        ex = bx - ax
+        ey = by - ay
+        len2 = ex * ex + ey * ey
+        tp = min(1.0, max(0.0, -(ax * ex + ay * ey) / len2))
+        px = ax + tp * ex
+        py = ay + tp * ey
+        near2 = px * px + py * py
+        mx = 0.5 * (ax + bx)
+        my = 0.5 * (ay + by)
+        cross = 0.5 * abs(mx * ey - my * ex)
+        dot = min(mx * ax + my * ay, mx * bx + my * by)
+        plain = (
+            (len2 > MIN_LENGTH_M * MIN_LENGTH_M)
+            & (near2 >= _NEAR_PAD_M * _NEAR_PAD_M)
+            & (dot > 0.0)
+            & (cross <= 0.5 * dot)
+        )
+        half = cross / dot
+        start = _fast_atan2(my, mx) - half
+        span = 2.0 * half
+        off = start - angle_min_rad if forward else angle_min_rad - start - span
+        off -= _TWO_PI * np.floor(off * _INV_TWO_PI)
+        k_lo = (off - pad) * inv_inc
+        k_hi = (off + span + pad) * inv_inc
+        lo = max(0.0, np.ceil(k_lo))
+        hi = min(last, np.floor(k_hi))
+        plain = plain & (k_lo >= 0.0) & (k_hi < turn)  # one run: not across the seam
+        lo_[i] = lo
+        hi_[i] = hi
+        todo = _DO_TWO if hi - lo <= 1.0 else _DO_RUN
+        todo = _DO_NOTHING if near2 > rmax2 else todo
+        do_[i] = todo if plain else _DO_SCALAR
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _grid_two_hits(
+    sc: npt.NDArray[np.float64],
+    nc: int,
+    beam_cos: npt.NDArray[np.float64],
+    beam_sin: npt.NDArray[np.float64],
+) -> None:
+    """Each ``_DO_TWO`` candidate's hits on the (at most two) beams of its window, inf
+    for the others and for a beam outside the window: the beams' directions are looked
+    up first, so that the pass over the hits reads rows only and vectorises."""
+    lo_ = sc[_LO, :nc]
+    cos0 = sc[_COS0, :nc]
+    sin0 = sc[_SIN0, :nc]
+    cos1 = sc[_COS1, :nc]
+    sin1 = sc[_SIN1, :nc]
+    last = np.uint64(beam_cos.shape[0] - 1)
+    for i in range(nc):
+        # Unsigned indices: numba then adds no negative-index fix-up to each load.
+        k0 = min(np.uint64(lo_[i]), last)
+        k1 = min(k0 + np.uint64(1), last)
+        cos0[i] = beam_cos[k0]
+        sin0[i] = beam_sin[k0]
+        cos1[i] = beam_cos[k1]
+        sin1[i] = beam_sin[k1]
+    ax_ = sc[_AX, :nc]
+    ay_ = sc[_AY, :nc]
+    bx_ = sc[_BX, :nc]
+    by_ = sc[_BY, :nc]
+    hi_ = sc[_HI, :nc]
+    do_ = sc[_DO, :nc]
+    hit0 = sc[_HIT0, :nc]
+    hit1 = sc[_HIT1, :nc]
+    for i in range(nc):
+        two = do_[i] == _DO_TWO
+        h0 = _segment_hit(cos0[i], sin0[i], ax_[i], ay_[i], bx_[i], by_[i])
+        h1 = _segment_hit(cos1[i], sin1[i], ax_[i], ay_[i], bx_[i], by_[i])
+        hit0[i] = h0 if two & (lo_[i] <= hi_[i]) else math.inf
+        hit1[i] = h1 if two & (lo_[i] + 1.0 <= hi_[i]) else math.inf
 
 
 @njit(cache=True, error_model="numpy")
 def cast_ranges_grid(
     segments: npt.NDArray[np.float64],
     circles: npt.NDArray[np.float64],
-    grid: SegmentGrid,
+    grid: LidarGrid,
     ox_m: float,
     oy_m: float,
     yaw_rad: float,
@@ -885,16 +1122,20 @@ def cast_ranges_grid(
     range_max_m: float,
     out: npt.NDArray[np.float64],
 ) -> None:
-    """``cast_ranges_dirs`` over only the obstacles that ``grid`` (the world's
-    ``spatial_index.build_grid``) lists in the cells within ``range_max_m`` of the
-    sensor: the same ranges, bit for bit.
+    """``cast_ranges_dirs`` over what ``grid`` (the world's ``lidar_grid.build_lidar_grid``)
+    files within range of the sensor: the same ranges, bit for bit; a grid of one cell
+    casts the whole world.
 
-    The cells are those of ``spatial_index.disc_items``, and every obstacle with a point
-    in range is listed in one of them; each is cast once (a bit per obstacle marks it),
-    in the order the cells list them. The minimum per beam does not depend on that
-    order (``_segment_hit``). A grid of one cell casts the whole world.
+    The short segments of the rows of cells in reach come as contiguous runs of columns:
+    they are copied into the sensor frame, with the long segments in range (box test),
+    and cast in passes over all of them: their windows (``_grid_windows``), their hits on
+    a window of at most two beams (``_grid_two_hits``), each of those hits into its beam,
+    then the wider windows and the cases the windows pass leaves to ``_segment_cast``.
+    Every segment that ``cast_ranges_dirs`` tests is tested against the same beams, with
+    the same floats, and the minimum per beam does not depend on the order
+    (``_segment_hit``). The circles are cast one by one, as ``cast_ranges_dirs`` does.
     """
-    meta, start, items = grid
+    meta, seg_start, seg_cols, seg_long, circ_start, circ_cols, circ_long = grid
     nx = int(meta[3])
     ny = int(meta[4])
     if nx * ny == 1:
@@ -914,67 +1155,75 @@ def cast_ranges_grid(
     inv_inc = 1.0 / abs(angle_increment_rad)
     forward = angle_increment_rad > 0.0
     rmax2 = range_max_m * range_max_m
-    m = segments.shape[0]
-    seen = np.zeros((m + circles.shape[0] + 63) // 64, dtype=np.uint64)
-    rad = range_max_m + PAD_M
-    j_lo = math.floor((oy_m - rad - y0) / cell)
-    j_hi = math.floor((oy_m + rad - y0) / cell)
-    for jf in range(max(j_lo, 0), min(j_hi, ny - 1) + 1):
-        j = int(jf)
-        row_lo = y0 + j * cell
-        dy = max(row_lo - oy_m, oy_m - (row_lo + cell), 0.0)
-        if dy > rad:
+    # Everything with a point in range has its midpoint (centre) within ``reach`` more.
+    rad = range_max_m + meta[5] + _BOX_PAD_M
+    j_lo = max(math.floor((oy_m - rad - y0) / cell), 0)
+    j_hi = min(math.floor((oy_m + rad - y0) / cell), ny - 1)
+    rows = max(j_hi - j_lo + 1, 0)
+    spans = np.empty((rows, 2), dtype=np.int64)
+    count = seg_long.shape[1]
+    for r in range(rows):
+        i_lo, i_hi = _row_span(j_lo + r, ox_m, oy_m, rad, x0, y0, cell, nx)
+        spans[r, 0] = i_lo
+        spans[r, 1] = i_hi
+        if i_lo <= i_hi:
+            c = (j_lo + r) * nx
+            count += seg_start[c + i_hi + 1] - seg_start[c + i_lo]
+    sc = np.empty((_SCRATCH_ROWS, count))
+    nc = 0
+    for r in range(rows):
+        if spans[r, 0] > spans[r, 1]:
             continue
-        half = math.sqrt(rad * rad - dy * dy)
-        i_lo = max(math.floor((ox_m - half - x0) / cell), 0)
-        i_hi = min(math.floor((ox_m + half - x0) / cell), nx - 1)
-        if i_lo > i_hi:
+        c = (j_lo + r) * nx
+        s0 = seg_start[c + spans[r, 0]]
+        s1 = seg_start[c + spans[r, 1] + 1]
+        nc = _to_sensor_frame(seg_cols, s0, s1, ox_m, oy_m, cy, sy, sc, nc)
+    box = range_max_m + _BOX_PAD_M  # the box test of cast_ranges_dirs
+    for q in range(seg_long.shape[1]):
+        if not _box_misses(
+            seg_long[0, q], seg_long[1, q], seg_long[2, q], seg_long[3, q],
+            ox_m - box, ox_m + box, oy_m - box, oy_m + box,
+        ):  # fmt: skip
+            nc = _to_sensor_frame(seg_long, q, q + 1, ox_m, oy_m, cy, sy, sc, nc)
+    _grid_windows(sc, nc, rmax2, angle_min_rad, inv_inc, forward, n)
+    _grid_two_hits(sc, nc, beam_cos, beam_sin)
+    last = np.uint64(n - 1)
+    for i in range(nc):
+        k0 = min(np.uint64(sc[_LO, i]), last)
+        k1 = min(k0 + np.uint64(1), last)
+        out[k0] = min(out[k0], sc[_HIT0, i])
+        out[k1] = min(out[k1], sc[_HIT1, i])
+    for i in range(nc):
+        todo = sc[_DO, i]
+        if todo <= _DO_TWO:
             continue
-        # The row's cells i_lo..i_hi are consecutive, so their lists are one run of items.
-        for p in range(start[j * nx + int(i_lo)], start[j * nx + int(i_hi) + 1]):
-            q = items[p]
-            bit = np.uint64(1) << np.uint64(q & 63)
-            word = seen[q >> 6]
-            if word & bit:
-                continue
-            seen[q >> 6] = word | bit
-            if q < m:
-                ax, ay, bx, by = _segment_in_sensor_frame(segments, q, ox_m, oy_m, cy, sy)
-                kind, k_lo, k_hi, turn = _segment_window(
-                    ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward
-                )
-                if kind == _SKIP:
-                    continue
-                if kind == _ALL_BEAMS:
-                    _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
-                    continue
-                lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
-                if lo0 <= hi0:
-                    _segment_beams(ax, ay, bx, by, lo0, hi0, beam_cos, beam_sin, out)
-                if lo1 <= hi1:
-                    _segment_beams(ax, ay, bx, by, lo1, hi1, beam_cos, beam_sin, out)
-            else:
-                qx, qy, r = _circle_in_sensor_frame(circles, q - m, ox_m, oy_m, cy, sy)
-                kind, k_lo, k_hi, turn = _circle_window(
-                    qx, qy, r, range_max_m, angle_min_rad, inv_inc, forward
-                )
-                if kind == _SKIP:
-                    continue
-                if kind == _INSIDE:
-                    for k in range(n):
-                        out[k] = 0.0
-                    continue
-                if kind == _ALL_BEAMS:
-                    _circle_beams(qx, qy, r, 0, n - 1, beam_cos, beam_sin, out)
-                    continue
-                lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
-                if lo0 <= hi0:
-                    _circle_beams(qx, qy, r, lo0, hi0, beam_cos, beam_sin, out)
-                if lo1 <= hi1:
-                    _circle_beams(qx, qy, r, lo1, hi1, beam_cos, beam_sin, out)
-    for k in range(n):
-        if out[k] > range_max_m:
-            out[k] = math.inf
+        ax, ay, bx, by = sc[_AX, i], sc[_AY, i], sc[_BX, i], sc[_BY, i]
+        if todo == _DO_SCALAR:
+            _segment_cast(
+                ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward, beam_cos, beam_sin, out
+            )
+        elif sc[_HI, i] - sc[_LO, i] < _SHORT_RUN:
+            for k in range(np.uint64(sc[_LO, i]), np.uint64(sc[_HI, i]) + np.uint64(1)):
+                out[k] = min(out[k], _segment_hit(beam_cos[k], beam_sin[k], ax, ay, bx, by))
+        else:
+            _segment_beams(
+                ax, ay, bx, by, int(sc[_LO, i]), int(sc[_HI, i]), beam_cos, beam_sin, out
+            )
+    for r in range(rows):
+        if spans[r, 0] > spans[r, 1]:
+            continue
+        c = (j_lo + r) * nx
+        for q in range(circ_start[c + spans[r, 0]], circ_start[c + spans[r, 1] + 1]):
+            qx, qy, rr = _circle_to_sensor_frame(circ_cols, q, ox_m, oy_m, cy, sy)
+            _circle_cast(
+                qx, qy, rr, range_max_m, angle_min_rad, inv_inc, forward, beam_cos, beam_sin, out
+            )
+    for q in range(circ_long.shape[1]):
+        qx, qy, rr = _circle_to_sensor_frame(circ_long, q, ox_m, oy_m, cy, sy)
+        _circle_cast(
+            qx, qy, rr, range_max_m, angle_min_rad, inv_inc, forward, beam_cos, beam_sin, out
+        )
+    _clip_to_range(out, range_max_m)
 
 
 @njit(cache=True, error_model="numpy")
@@ -1106,7 +1355,7 @@ def finish_ranges_noisy(
 def _cast(
     segments: npt.NDArray[np.float64],
     circles: npt.NDArray[np.float64],
-    grid: SegmentGrid | None,
+    grid: LidarGrid | None,
     ox_m: float,
     oy_m: float,
     yaw_rad: float,
@@ -1117,9 +1366,10 @@ def _cast(
     range_max_m: float,
     out: npt.NDArray[np.float64],
 ) -> None:
-    """``cast_ranges_dirs`` over the whole world (``grid`` None) or ``cast_ranges_grid``:
-    numba compiles one of the two for each type of ``grid``."""
-    if grid is None:
+    """``cast_ranges_dirs`` over the whole world (``grid`` None, or of one cell) or
+    ``cast_ranges_grid``. The grid's cells are counted here, before the call: passing its
+    seven arrays to ``cast_ranges_grid`` costs a small world's scan a fifth more."""
+    if grid is None or grid[0][3] * grid[0][4] == 1.0:
         cast_ranges_dirs(
             segments, circles, ox_m, oy_m, yaw_rad, angle_min_rad, angle_increment_rad,
             beam_cos, beam_sin, range_max_m, out,
@@ -1154,7 +1404,7 @@ def scan_ranges(
     rng: np.random.Generator,
     true_m: npt.NDArray[np.float64],
     out: npt.NDArray[np.float64],
-    grid: SegmentGrid | None = None,
+    grid: LidarGrid | None = None,
 ) -> None:
     """Everything ``Lidar.scan`` does, for compiled callers: the robot pose
     ``(x_m, y_m, yaw_rad)`` -> sensor pose -> true ranges (into the ``(n,)`` scratch
@@ -1243,7 +1493,7 @@ def scan_ranges_drawn(
     normals: npt.NDArray[np.float64],
     uniforms: npt.NDArray[np.float64],
     out: npt.NDArray[np.float64],
-    grid: SegmentGrid | None = None,
+    grid: LidarGrid | None = None,
 ) -> None:
     """``scan_ranges`` with the lidar's numbers packed (``settings``, see
     ``LidarParams.settings_vector``) and the noise drawn beforehand (``normals`` and
@@ -1282,7 +1532,7 @@ def scan_ranges_packed(
     yaw_rad: float,
     draws: npt.NDArray[np.float64],
     out: npt.NDArray[np.float64],
-    grid: SegmentGrid | None = None,
+    grid: LidarGrid | None = None,
 ) -> None:
     """``scan_ranges_drawn`` with the world and the lidar packed into one array,
     ``Lidar.scan``'s one compiled call: numba's dispatcher types and unboxes every
@@ -1321,7 +1571,7 @@ def scan_ranges_many(
     normals: npt.NDArray[np.float64],
     uniforms: npt.NDArray[np.float64],
     out: npt.NDArray[np.float64],
-    grid: SegmentGrid | None = None,
+    grid: LidarGrid | None = None,
 ) -> None:
     """``scan_ranges_drawn`` for each ``(P, 3)`` robot pose row ``x_m, y_m, yaw_rad`` into
     the rows of ``out`` (``(P, n)``), in one compiled loop; row ``p`` of ``normals`` and
@@ -1562,9 +1812,7 @@ class Lidar:
         last = self._world_copy
         if last[0] is seg and last[1] is circ:
             return last[2], last[3], last[4]
-        grid = None
-        if seg.shape[0] + circ.shape[0] > CULL_MIN_ITEMS and grid_cells(world.grid) > 1:
-            grid = world.grid
+        grid = world.lidar_grid if lidar_grid_cells(world.lidar_grid) > 1 else None
         seg_copy, circ_copy = seg.copy(), circ.copy()
         packed, call = self._packed_call(seg_copy, circ_copy, grid)
         # One assignment: a thread sees the old world or the new one.
@@ -1762,7 +2010,9 @@ class Lidar:
             and out.flags.c_contiguous
             and out.flags.writeable
         ):
-            raise ValueError(f"out must be a writeable C-contiguous float64 array of shape {(count, n)}")
+            raise ValueError(
+                f"out must be a writeable C-contiguous float64 array of shape {(count, n)}"
+            )
         args = (seg, circ, rows, self._settings, self._beam_cos, self._beam_sin, normals, uniforms)
         if grid is None:
             scan_ranges_many(*args, out)

@@ -33,6 +33,7 @@ from .geometry import (
     polyline_is_closed,
     segments_bounds,
 )
+from .lidar_grid import LidarGrid, build_lidar_grid
 from .pose import Pose, as_pose
 from .spatial_index import PAD_M, SegmentGrid, build_grid, min_distance
 
@@ -151,8 +152,14 @@ class World:
     @cached_property
     def grid(self) -> SegmentGrid:
         """The spatial index of the segments and circles (``spatial_index.build_grid``),
-        built on first use and kept: the lidar asks it which obstacles are in range."""
+        built on first use and kept: the distance queries of every step search it."""
         return build_grid(self.segments, self.circles)
+
+    @cached_property
+    def lidar_grid(self) -> LidarGrid:
+        """The lidar's grid of the segments and circles (``lidar_grid.build_lidar_grid``),
+        built on first use and kept: a scan casts what it files within range."""
+        return build_lidar_grid(self.segments, self.circles)
 
     @property
     def num_segments(self) -> int:
