@@ -16,6 +16,7 @@ from numba.extending import register_jitable
 
 from wallfollow.sim import geometry, robot
 from wallfollow.sim.lidar import Lidar, LidarParams, cast_ranges_dirs
+from wallfollow.sim.maps import boundary_segments
 from wallfollow.sim.spatial_index import (
     MAX_CELLS_PER_AXIS,
     PAD_M,
@@ -24,6 +25,7 @@ from wallfollow.sim.spatial_index import (
     escape_length,
     grid_cells,
     min_distance,
+    side_and_min_distance,
     side_distance,
 )
 from wallfollow.sim.world import World
@@ -230,3 +232,31 @@ def test_far_queries_and_empty_sides() -> None:
     assert min_distance(100.0, -50.0, seg, circ, grid) == BRUTE_MIN(100.0, -50.0, seg, circ)
     assert side_distance(0.5, -1.0, 0.0, -1.0, seg, circ, grid) == math.inf
     assert disc_items(seg, circ, grid, 100.0, 100.0, 5.0)[0].shape == (0, 4)
+
+
+@settings(max_examples=150, deadline=None)
+@given(w=worlds(), x=coord, y=coord, yaw=st.floats(-4.0, 4.0), side=st.sampled_from([-1.0, 1.0]))
+def test_the_joint_search_gives_both_distances_of_the_brute_force(w, x, y, yaw, side) -> None:
+    seg, circ, cell = w
+    grid = build_grid(seg, circ, cell)
+    got = side_and_min_distance(x, y, yaw, side, seg, circ, grid)
+    assert got == (BRUTE_SIDE(x, y, yaw, side, seg, circ), BRUTE_MIN(x, y, seg, circ))
+
+
+def test_distances_on_a_ragged_map_equal_the_brute_force() -> None:
+    """Many short segments, as an occupancy map's boundary has: the searches read several
+    rings of runs and pass over cells beyond the best distance."""
+    rng = np.random.default_rng(7)
+    solid = rng.random((60, 80)) < 0.08
+    solid[:, :2] = solid[:, -2:] = True
+    solid[:2, :] = solid[-2:, :] = True
+    seg = np.ascontiguousarray(boundary_segments(solid, 0.05))
+    circ = np.array([[1.0, 1.5, 0.2]])
+    for cell in (None, 0.07, 0.3):
+        grid = build_grid(seg, circ, cell)
+        for x, y, yaw in rng.uniform((0.0, 0.0, -4.0), (4.0, 3.0, 4.0), (300, 3)):
+            for side in (-1.0, 1.0):
+                want = (BRUTE_SIDE(x, y, yaw, side, seg, circ), BRUTE_MIN(x, y, seg, circ))
+                assert side_and_min_distance(x, y, yaw, side, seg, circ, grid) == want
+                assert side_distance(x, y, yaw, side, seg, circ, grid) == want[0]
+                assert min_distance(x, y, seg, circ, grid) == want[1]

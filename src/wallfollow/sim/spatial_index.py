@@ -26,10 +26,15 @@ the lidar over all segments): the per-item formulas are the same, written out he
 that this file compiles on its own (numba's cache notices edits to this file only), and
 only items that cannot change the minimum are left out:
 
-* ``min_distance``, ``side_distance``, ``escape_length``: the cells are searched in
-  square rings around the query point's cell, and the search stops once the best
-  distance found is ``PAD_M`` below the distance from the point to the outside of the
-  rings searched, which bounds every item not yet seen;
+* ``min_distance``, ``side_distance``, ``side_and_min_distance``, ``escape_length``: the
+  cells are searched in square rings around the query point's cell, and the search stops
+  once the best distance found is ``PAD_M`` below the distance from the point to the
+  outside of the rings searched, which bounds every item not yet seen. The distance
+  queries also pass over the cells of a ring farther from the point than the best
+  distance so far (plus ``PAD_M``): the item at the minimum is listed in the cell that
+  holds its nearest point, which is no farther than that distance. They read a ring's
+  row of cells as one run of ``cell_items`` (the cells of a row are consecutive), so a
+  ring costs a few runs, not one loop per cell;
 * ``disc_items``: the segments and circles listed in the cells a disc touches, in
   ascending id order, for the lidar, whose kernel then culls them exactly as it culls
   the whole world (same order, same floats).
@@ -54,6 +59,7 @@ __all__ = [
     "escape_length",
     "grid_cells",
     "min_distance",
+    "side_and_min_distance",
     "side_distance",
 ]
 
@@ -214,10 +220,13 @@ def _segment_distance_below(
 
 
 @njit(cache=True, inline="always")
-def _segment_distance_sqrt(
+def _segment_offset(
     px: float, py: float, x0: float, y0: float, x1: float, y1: float
-) -> float:
-    """``geometry.point_segment_distance_scalar``, term for term."""
+) -> tuple[float, float]:
+    """The offset from ``(px, py)`` to the nearest point of the segment, term for term
+    as ``geometry.point_segment_distance_scalar`` computes it (and, up to the clamp
+    written with ``min`` and ``max``, which gives the same ``t``, as
+    ``_segment_distance_below`` does)."""
     dx = x1 - x0
     dy = y1 - y0
     len2 = dx * dx + dy * dy
@@ -229,9 +238,59 @@ def _segment_distance_sqrt(
             t = 1.0
     else:
         t = 0.0
-    ex = x0 + t * dx - px
-    ey = y0 + t * dy - py
+    return x0 + t * dx - px, y0 + t * dy - py
+
+
+@njit(cache=True, inline="always")
+def _segment_distance_sqrt(
+    px: float, py: float, x0: float, y0: float, x1: float, y1: float
+) -> float:
+    """``geometry.point_segment_distance_scalar``, term for term."""
+    ex, ey = _segment_offset(px, py, x0, y0, x1, y1)
     return math.sqrt(ex * ex + ey * ey)
+
+
+@njit(cache=True, inline="always")
+def _ring_run(
+    j: int,
+    r: int,
+    part: int,
+    px: float,
+    py: float,
+    reach: float,
+    ci: int,
+    cj: int,
+    x0: float,
+    y0: float,
+    cell: float,
+    nx: int,
+    start: NDArray[np.int64],
+) -> tuple[int, int]:
+    """The run ``cell_items[lo:hi]`` of the cells of row ``j`` in ring ``r`` around cell
+    ``(ci, cj)`` that come within ``reach`` of ``(px, py)`` (``lo >= hi``: none): on the
+    ring's first and last row (``part`` 0) its cells ``ci - r .. ci + r``, on a row between
+    them one end, the left (``part`` 0) or the right (``part`` 1)."""
+    row_lo = y0 + j * cell
+    dy = max(row_lo - py, py - (row_lo + cell), 0.0)
+    if dy > reach:
+        return 0, 0
+    if j == cj - r or j == cj + r:
+        i_lo = ci - r
+        i_hi = ci + r
+    else:
+        i_lo = ci - r if part == 0 else ci + r
+        i_hi = i_lo
+    if reach < math.inf:
+        half = math.sqrt(reach * reach - dy * dy)
+        if x0 + (i_lo + 1) * cell < px - half:
+            i_lo = max(i_lo, int(math.floor((px - half - x0) / cell)))
+        if x0 + i_hi * cell > px + half:
+            i_hi = min(i_hi, int(math.floor((px + half - x0) / cell)))
+    i_lo = max(i_lo, 0)
+    i_hi = min(i_hi, nx - 1)
+    if i_lo > i_hi:
+        return 0, 0
+    return start[j * nx + i_lo], start[j * nx + i_hi + 1]
 
 
 @njit(cache=True)
@@ -257,12 +316,11 @@ def min_distance(
     r = 0
     while True:
         for j in range(max(cj - r, 0), min(cj + r, ny - 1) + 1):
-            step = 1 if (j == cj - r or j == cj + r) else 2 * r
-            for i in range(ci - r, ci + r + 1, step):
-                if i < 0 or i >= nx:
-                    continue
-                c = j * nx + i
-                for p in range(start[c], start[c + 1]):
+            for part in range(2 if 0 < r and cj - r < j < cj + r else 1):
+                lo, hi = _ring_run(
+                    j, r, part, px, py, best + PAD_M, ci, cj, x0, y0, cell, nx, start
+                )
+                for p in range(lo, hi):
                     k = items[p]
                     if k < m:
                         d = _segment_distance_below(px, py, segments, k, best)
@@ -274,6 +332,96 @@ def min_distance(
         lb = _unseen_bound(px, py, ci, cj, r, x0, y0, cell, nx, ny)
         if lb == math.inf or best <= lb - PAD_M:
             return best
+        r += 1
+
+
+@njit(cache=True)
+def side_and_min_distance(
+    x_m: float,
+    y_m: float,
+    yaw_rad: float,
+    side_sign: float,
+    segments: NDArray[np.float64],
+    circles: NDArray[np.float64],
+    grid: SegmentGrid,
+) -> tuple[float, float]:
+    """``(side_distance(...), min_distance(...))`` at one pose, from one search: every
+    step asks both, and the two searches would read the same cells.
+
+    A segment wholly on the followed side is its own clipped part, so its side distance
+    is ``_segment_distance_sqrt`` of the same offset whose ``hypot`` is its distance;
+    the offset is computed once, term for term as both compute it. The side distance is
+    never below the distance, so the search for it goes on (over the same rings, by the
+    same bound) after the distance is settled."""
+    meta, start, items = grid
+    x0 = meta[0]
+    y0 = meta[1]
+    cell = meta[2]
+    nx = int(meta[3])
+    ny = int(meta[4])
+    m = segments.shape[0]
+    nx_ = -side_sign * math.sin(yaw_rad)
+    ny_ = side_sign * math.cos(yaw_rad)
+    hx = math.cos(yaw_rad)
+    hy = math.sin(yaw_rad)
+    ci = _cell_of(x_m, x0, cell, nx)
+    cj = _cell_of(y_m, y0, cell, ny)
+    best = math.inf  # the distance
+    side = math.inf
+    settled = False  # best is the distance: no unseen item can undercut it
+    r = 0
+    while True:
+        for j in range(max(cj - r, 0), min(cj + r, ny - 1) + 1):
+            for part in range(2 if 0 < r and cj - r < j < cj + r else 1):
+                # max: rounding may leave a side distance an ulp below the distance.
+                reach = max(best, side) + PAD_M
+                lo, hi = _ring_run(j, r, part, x_m, y_m, reach, ci, cj, x0, y0, cell, nx, start)
+                for p in range(lo, hi):
+                    k = items[p]
+                    if k >= m:
+                        q = k - m
+                        if not settled:
+                            cx = circles[q, 0]
+                            cy = circles[q, 1]
+                            d = abs(math.hypot(cx - x_m, cy - y_m) - circles[q, 2])
+                            if d < best:
+                                best = d
+                        d = _side_circle(x_m, y_m, nx_, ny_, hx, hy, circles, q)
+                        if d < side:
+                            side = d
+                        continue
+                    ax = segments[k, 0]
+                    ay = segments[k, 1]
+                    bx = segments[k, 2]
+                    by = segments[k, 3]
+                    sa = (ax - x_m) * nx_ + (ay - y_m) * ny_
+                    sb = (bx - x_m) * nx_ + (by - y_m) * ny_
+                    if sa < 0.0 or sb < 0.0:
+                        if not settled:
+                            d = _segment_distance_below(x_m, y_m, segments, k, best)
+                            if d < best:
+                                best = d
+                        if sa >= 0.0 or sb >= 0.0:
+                            d = _side_segment(x_m, y_m, nx_, ny_, segments, k)
+                            if d < side:
+                                side = d
+                        continue
+                    ex, ey = _segment_offset(x_m, y_m, ax, ay, bx, by)
+                    sq = ex * ex + ey * ey
+                    if not settled and sq <= best * best * (1.0 + 1e-12):
+                        d = math.hypot(ex, ey)
+                        if d < best:
+                            best = d
+                    d = math.sqrt(sq)
+                    if d < side:
+                        side = d
+        lb = _unseen_bound(x_m, y_m, ci, cj, r, x0, y0, cell, nx, ny)
+        if lb == math.inf:
+            return side, best
+        if best <= lb - PAD_M:
+            settled = True
+            if side <= lb - PAD_M:
+                return side, best
         r += 1
 
 
@@ -290,40 +438,7 @@ def side_distance(
     """Distance (m) from the centre to the nearest surface on the followed side
     (``side_sign``: -1 right, +1 left): exactly ``robot.side_wall_distance`` (compiled),
     whose docstring says what counts."""
-    meta, start, items = grid
-    x0 = meta[0]
-    y0 = meta[1]
-    cell = meta[2]
-    nx = int(meta[3])
-    ny = int(meta[4])
-    m = segments.shape[0]
-    nx_ = -side_sign * math.sin(yaw_rad)
-    ny_ = side_sign * math.cos(yaw_rad)
-    hx = math.cos(yaw_rad)
-    hy = math.sin(yaw_rad)
-    ci = _cell_of(x_m, x0, cell, nx)
-    cj = _cell_of(y_m, y0, cell, ny)
-    best = math.inf
-    r = 0
-    while True:
-        for j in range(max(cj - r, 0), min(cj + r, ny - 1) + 1):
-            step = 1 if (j == cj - r or j == cj + r) else 2 * r
-            for i in range(ci - r, ci + r + 1, step):
-                if i < 0 or i >= nx:
-                    continue
-                c = j * nx + i
-                for p in range(start[c], start[c + 1]):
-                    k = items[p]
-                    if k < m:
-                        d = _side_segment(x_m, y_m, nx_, ny_, segments, k)
-                    else:
-                        d = _side_circle(x_m, y_m, nx_, ny_, hx, hy, circles, k - m)
-                    if d < best:
-                        best = d
-        lb = _unseen_bound(x_m, y_m, ci, cj, r, x0, y0, cell, nx, ny)
-        if lb == math.inf or best <= lb - PAD_M:
-            return best
-        r += 1
+    return side_and_min_distance(x_m, y_m, yaw_rad, side_sign, segments, circles, grid)[0]
 
 
 @njit(cache=True, inline="always")

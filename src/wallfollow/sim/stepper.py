@@ -50,7 +50,7 @@ from numpy.typing import NDArray
 from .lap import GATE_HALF_WIDTH_M, LAP_MIN_DISTANCE_M, gate_crossing
 from .pose import Pose
 from .robot import RobotParams, actuate, advance, arc_pose, wrap_yaw
-from .spatial_index import SegmentGrid, build_grid, min_distance, side_distance
+from .spatial_index import SegmentGrid, build_grid, side_and_min_distance
 
 __all__ = [
     "CONTACT_RELEASE_M",
@@ -192,12 +192,10 @@ def measure(
 ) -> tuple[float, float]:
     """``(true_wall_dist_m, clearance_m)`` at a pose: the distance to the nearest surface
     on the followed side (``side_sign``: -1 right, +1 left; ``robot.side_wall_distance``)
-    and the body's clearance (``robot.clearance``), both from the world's ``grid``
-    (``spatial_index.side_distance`` and ``min_distance``)."""
-    return (
-        side_distance(x_m, y_m, yaw_rad, side_sign, segments, circles, grid),
-        min_distance(x_m, y_m, segments, circles, grid) - body_radius_m,
-    )
+    and the body's clearance (``robot.clearance``), both from one search of the world's
+    ``grid`` (``spatial_index.side_and_min_distance``)."""
+    side_m, nearest_m = side_and_min_distance(x_m, y_m, yaw_rad, side_sign, segments, circles, grid)
+    return side_m, nearest_m - body_radius_m
 
 
 def move_step(
