@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import inspect
+import math
 
 import numpy as np
 import pytest
@@ -283,3 +284,25 @@ def test_faults_keep_a_baseline_on_the_loop():
     with pytest.raises(ConfigError) as err:
         run(ep, engine="fast")
     assert err.value.field == "engine" and "fsm" in str(err.value)
+
+
+def test_the_kept_beam_tables_are_a_fresh_lookups_own_copy():
+    from wallfollow.control.dvw import beam_tables
+    from wallfollow.scan import LaserScan
+
+    lidar = LidarParams.from_fov(math.radians(270.0), math.radians(0.5))
+    probe = LaserScan(
+        angle_min_rad=lidar.angle_min_rad,
+        angle_increment_rad=lidar.angle_increment_rad,
+        ranges_m=np.zeros(lidar.num_beams),
+        range_min_m=lidar.range_min_m,
+        range_max_m=lidar.range_max_m,
+    )
+    for side in ("right", "left"):
+        params = DVWParams(side=side)
+        first = compiled._tables(params, lidar)
+        for got, want in zip(first, beam_tables(params, probe), strict=True):
+            np.testing.assert_array_equal(got, want)
+        first[0][:] = -7  # a controller's copy: the next episode's tables are not changed
+        again = compiled._tables(params, lidar)
+        np.testing.assert_array_equal(again[0], beam_tables(params, probe)[0])

@@ -374,7 +374,9 @@ def body_blocked(
     stop_m = r_safe_m + lead_m
     for k in range(start, len(front_idx)):
         i = front_idx[k]
-        if i >= 0:
+        # front_reading turns a reading above the stop (or NaN) into itself, inf or NaN,
+        # none of them at or below the stop; most beams of a scan read so and skip it.
+        if i >= 0 and ranges[i] <= stop_m:
             value = front_reading(ranges[i], range_min_m, range_max_m, math.inf)
             if value <= stop_m:
                 c = front_cos[k]

@@ -42,6 +42,7 @@ tests check it), so a seeded fast episode matches a seeded plain one with noise 
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import inspect
 import math
@@ -452,16 +453,32 @@ def _lidar_vector(lp: LidarParams) -> np.ndarray:
 
 
 def _tables(dvw: DVWParams, lp: LidarParams) -> tuple[np.ndarray, ...]:
-    # The beam lookup depends only on the scan's metadata, which the lidar fixes.
-    probe = LaserScan(
-        angle_min_rad=lp.angle_min_rad,
-        angle_increment_rad=lp.angle_increment_rad,
-        ranges_m=np.zeros(lp.num_beams),
-        range_min_m=lp.range_min_m,
-        range_max_m=lp.range_max_m,
+    """The DVW step's beam tables for scans of ``lp``, each controller its own copy of
+    the kept ``_scan_tables``."""
+    return tuple(
+        a.copy()
+        for a in _scan_tables(
+            dvw, lp.angle_min_rad, lp.angle_increment_rad, lp.num_beams, lp.range_min_m, lp.range_max_m
+        )
     )
-    t = beam_tables(dvw, probe)
-    return tuple(np.ascontiguousarray(a) for a in t)
+
+
+@functools.lru_cache(maxsize=64)
+def _scan_tables(
+    dvw: DVWParams, angle_min_rad: float, angle_increment_rad: float, num_beams: int, range_min_m: float,
+    range_max_m: float,
+) -> tuple[np.ndarray, ...]:
+    """``beam_tables`` for the scan's metadata, which is all the lookup depends on; kept,
+    because the lookup in Python takes about half a millisecond, as long as a few hundred
+    compiled steps, and a sweep runs the same parameters many times."""
+    probe = LaserScan(
+        angle_min_rad=angle_min_rad,
+        angle_increment_rad=angle_increment_rad,
+        ranges_m=np.zeros(num_beams),
+        range_min_m=range_min_m,
+        range_max_m=range_max_m,
+    )
+    return tuple(np.ascontiguousarray(a) for a in beam_tables(dvw, probe))
 
 
 @dataclass(frozen=True, eq=False)
