@@ -314,7 +314,8 @@ def clearance(
 
     ``segments`` is a C-contiguous ``(M, 4)`` and ``circles`` a ``(K, 3)`` float64 array.
     A pass over every item, for one-off checks; the step asks the world's grid
-    (``spatial_index.min_distance``), which gives the same float.
+    (``spatial_index.side_and_min_distance``, and ``min_distance`` inside ``advance``),
+    which gives the same float.
     """
     return min_distance_to_walls_loop(x_m, y_m, segments, circles) - body_radius_m
 
@@ -407,7 +408,7 @@ def side_wall_distance(
     end). ``inf`` when nothing lies on that side.
 
     A pass over every item; the step asks the world's grid
-    (``spatial_index.side_distance``), which gives the same float.
+    (``spatial_index.side_and_min_distance``), which gives the same float.
     """
     # Unit normal pointing into the followed half-plane.
     nx = -side_sign * math.sin(yaw_rad)
