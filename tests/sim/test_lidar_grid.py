@@ -210,6 +210,7 @@ class _Arrays:
 
 def test_lidar_casts_a_big_world_over_its_grid_with_the_same_scans() -> None:
     world = _big_world(7)
+    assert world.lidar_grid is world.lidar_grid  # built once
     plain = _Arrays(world)
     lidar = Lidar(LidarParams(noise_sigma_m=0.02, dropout_prob=0.02, range_max_m=8.0))
     poses = np.random.default_rng(8).uniform((0.0, 0.0, -3.0), (20.0, 20.0, 3.0), (25, 3))

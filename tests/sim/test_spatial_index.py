@@ -1,7 +1,6 @@
 """wallfollow.sim.spatial_index: every query over the grid gives exactly the float of the
 pass over every item (the brute force, compiled with numba as the episode compiles it), on
-random worlds, poses and cell sizes; the lidar over the grid's cull equals the lidar over
-the whole world; the grid's layout."""
+random worlds, poses and cell sizes; the grid's layout."""
 
 from __future__ import annotations
 
@@ -15,13 +14,11 @@ from hypothesis import strategies as st
 from numba.extending import register_jitable
 
 from wallfollow.sim import geometry, robot
-from wallfollow.sim.lidar import Lidar, LidarParams, cast_ranges_dirs
 from wallfollow.sim.maps import boundary_segments
 from wallfollow.sim.spatial_index import (
     MAX_CELLS_PER_AXIS,
     PAD_M,
     build_grid,
-    disc_items,
     escape_length,
     grid_cells,
     min_distance,
@@ -125,52 +122,12 @@ def test_escape_length_equals_the_brute_force(w, x, y, yaw, v, backwards, turn, 
     assert got == pytest.approx(want, rel=1e-12, abs=1e-15)
 
 
-@settings(max_examples=150, deadline=None)
-@given(w=worlds(), x=coord, y=coord, radius=st.floats(0.1, 12.0))
-def test_disc_items_list_everything_in_reach_in_order(w, x, y, radius) -> None:
-    seg, circ, cell = w
-    grid = build_grid(seg, circ, cell)
-    got_seg, got_circ = disc_items(seg, circ, grid, x, y, radius)
-    seg_ids = [int(np.flatnonzero((seg == row).all(axis=1))[0]) for row in got_seg]
-    circ_ids = [int(np.flatnonzero((circ == row).all(axis=1))[0]) for row in got_circ]
-    assert seg_ids == sorted(set(seg_ids)) and circ_ids == sorted(set(circ_ids))
-    reach = geometry.point_segment_distance(x, y, seg) <= radius
-    assert set(np.flatnonzero(reach)) <= set(seg_ids)
-    near_circ = np.hypot(circ[:, 0] - x, circ[:, 1] - y) - circ[:, 2] <= radius
-    assert set(np.flatnonzero(near_circ)) <= set(circ_ids)
-
-
-@settings(max_examples=100, deadline=None)
-@given(w=worlds(), x=coord, y=coord, yaw=st.floats(-4.0, 4.0), rmax=st.floats(0.5, 12.0))
-def test_lidar_over_the_cull_equals_the_lidar_over_the_world(w, x, y, yaw, rmax) -> None:
-    seg, circ, cell = w
-    grid = build_grid(seg, circ, cell)
-    lidar = Lidar(LidarParams(range_max_m=rmax))
-    q = lidar.params
-    whole = np.empty(q.num_beams)
-    culled = np.empty(q.num_beams)
-    bc, bs = np.array(lidar.beam_cos), np.array(lidar.beam_sin)  # writeable: one numba signature
-    args = (x, y, yaw, q.angle_min_rad, q.angle_increment_rad, bc, bs, rmax)
-    cast_ranges_dirs(seg, circ, *args, whole)
-    cast_ranges_dirs(*disc_items(seg, circ, grid, x, y, rmax), *args, culled)
-    assert whole.tobytes() == culled.tobytes()
-
-
-def test_lidar_scan_of_a_world_uses_its_grid_and_sees_the_same() -> None:
+def test_a_world_builds_its_grid_once() -> None:
     rng = np.random.default_rng(5)
     a = rng.uniform(0.0, 30.0, (400, 2))
     seg = np.hstack((a, a + rng.uniform(-0.3, 0.3, (400, 2))))
     world = World(segments=seg, circles=np.array([[15.0, 15.0, 0.5]]))
-    assert grid_cells(world.grid) > 1 and world.grid is world.grid  # built once
-    lidar = Lidar(LidarParams(range_max_m=6.0))
-    q = lidar.params
-    for x, y, yaw in rng.uniform((0.0, 0.0, -3.0), (30.0, 30.0, 3.0), (20, 3)):
-        whole = np.empty(q.num_beams)
-        cast_ranges_dirs(
-            world.segments, world.circles, x, y, yaw, q.angle_min_rad, q.angle_increment_rad,
-            lidar.beam_cos, lidar.beam_sin, q.range_max_m, whole,
-        )  # fmt: skip
-        assert lidar.true_ranges(world, (x, y, yaw)).tobytes() == whole.tobytes()
+    assert grid_cells(world.grid) > 1 and world.grid is world.grid
 
 
 def test_grid_layout() -> None:
@@ -231,7 +188,6 @@ def test_far_queries_and_empty_sides() -> None:
     # A point far outside the grid, and a side with nothing on it.
     assert min_distance(100.0, -50.0, seg, circ, grid) == BRUTE_MIN(100.0, -50.0, seg, circ)
     assert side_distance(0.5, -1.0, 0.0, -1.0, seg, circ, grid) == math.inf
-    assert disc_items(seg, circ, grid, 100.0, 100.0, 5.0)[0].shape == (0, 4)
 
 
 @settings(max_examples=150, deadline=None)

@@ -1,8 +1,9 @@
 """A uniform grid over a world's segments and circles, and the geometry queries the step makes.
 
-Every step asks the world three questions: the clearance of the body (several times, in
-``robot.advance``), the distance to the nearest surface on the followed side (the true
-wall error), and which obstacles the lidar can reach. Answered by a pass over every
+Every step asks the world two questions: the clearance of the body (in
+``robot.advance``, and at the new pose) and the distance to the nearest surface on the
+followed side (the true wall error); the lidar has a grid of its own
+(``lidar_grid``). Answered by a pass over every
 segment, each costs time in proportion to the world's size; a ROS map of a building has
 thousands of short segments. The grid makes each question cost in proportion to the
 geometry *near* the robot instead.
@@ -19,10 +20,10 @@ The grid (``build_grid``) is a tuple of three arrays, ``(meta, cell_start, cell_
   everything that reaches into it.
 
 The queries are ``numba.njit(cache=True)`` kernels, called as they are by the plain
-loop (``robot.advance``, ``stepper.measure``, ``Lidar``) and from the compiled episode,
+loop (``robot.advance``, ``stepper.measure``) and from the compiled episode,
 so both paths run the same machine code. Each returns *exactly* the float the pass over
-every item returns (``geometry.min_distance_to_walls_loop``, ``robot.side_wall_distance``,
-the lidar over all segments): the per-item formulas are the same, written out here so
+every item returns (``geometry.min_distance_to_walls_loop``, ``robot.side_wall_distance``):
+the per-item formulas are the same, written out here so
 that this file compiles on its own (numba's cache notices edits to this file only), and
 only items that cannot change the minimum are left out:
 
@@ -34,10 +35,7 @@ only items that cannot change the minimum are left out:
   distance so far (plus ``PAD_M``): the item at the minimum is listed in the cell that
   holds its nearest point, which is no farther than that distance. They read a ring's
   row of cells as one run of ``cell_items`` (the cells of a row are consecutive), so a
-  ring costs a few runs, not one loop per cell;
-* ``disc_items``: the segments and circles listed in the cells a disc touches, in
-  ascending id order, for the lidar, whose kernel then culls them exactly as it culls
-  the whole world (same order, same floats).
+  ring costs a few runs, not one loop per cell.
 
 The tests (``tests/sim/test_spatial_index.py``) check the equalities bit for bit on
 random worlds and cell sizes.
@@ -55,7 +53,6 @@ __all__ = [
     "MAX_CELLS_PER_AXIS",
     "PAD_M",
     "build_grid",
-    "disc_items",
     "escape_length",
     "grid_cells",
     "min_distance",
@@ -591,77 +588,3 @@ def escape_length(
     if kappa > 0.0:
         h = min(h, min_dot / kappa)
     return h
-
-
-# ---------------------------------------------------------------------- the lidar's cull
-@njit(cache=True)
-def disc_items(
-    segments: NDArray[np.float64],
-    circles: NDArray[np.float64],
-    grid: SegmentGrid,
-    x_m: float,
-    y_m: float,
-    radius_m: float,
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The segments and circles listed in the cells that the disc of ``radius_m``
-    (padded by ``PAD_M``) around ``(x_m, y_m)`` touches: new ``(m, 4)`` and ``(k, 3)``
-    arrays of those rows, in the order of ``segments`` and ``circles``.
-
-    Every item with a point within ``radius_m`` of the centre is among them, so a lidar
-    of range ``radius_m`` there sees the same as in the whole world, and a caster that
-    folds its hits with ``min`` over the rows in order gives the same floats.
-    """
-    meta, start, items = grid
-    x0 = meta[0]
-    y0 = meta[1]
-    cell = meta[2]
-    nx = int(meta[3])
-    ny = int(meta[4])
-    m = segments.shape[0]
-    total = m + circles.shape[0]
-    words = np.zeros((total + 63) // 64, dtype=np.uint64)
-    rad = radius_m + PAD_M
-    j_lo = math.floor((y_m - rad - y0) / cell)
-    j_hi = math.floor((y_m + rad - y0) / cell)
-    w_lo = words.shape[0]
-    w_hi = -1
-    for jf in range(max(j_lo, 0), min(j_hi, ny - 1) + 1):
-        j = int(jf)
-        row_lo = y0 + j * cell
-        dy = max(row_lo - y_m, y_m - (row_lo + cell), 0.0)
-        if dy > rad:
-            continue
-        half = math.sqrt(rad * rad - dy * dy)
-        i_lo = max(math.floor((x_m - half - x0) / cell), 0)
-        i_hi = min(math.floor((x_m + half - x0) / cell), nx - 1)
-        for i in range(int(i_lo), int(i_hi) + 1):
-            c = j * nx + i
-            for p in range(start[c], start[c + 1]):
-                k = items[p]
-                wi = k >> 6
-                words[wi] |= np.uint64(1) << np.uint64(k & 63)
-                w_lo = min(w_lo, wi)
-                w_hi = max(w_hi, wi)
-    ids = np.empty(total, dtype=np.int64)
-    n = 0
-    n_seg = 0
-    for wi in range(w_lo, w_hi + 1):
-        word = words[wi]
-        while word != 0:
-            rest = word & (word - np.uint64(1))
-            bit = int(math.log2(float(word ^ rest)))  # exact: a power of two
-            k = wi * 64 + bit
-            ids[n] = k
-            n += 1
-            if k < m:
-                n_seg += 1
-            word = rest
-    seg_out = np.empty((n_seg, 4))
-    circ_out = np.empty((n - n_seg, 3))
-    for q in range(n_seg):
-        for col in range(4):
-            seg_out[q, col] = segments[ids[q], col]
-    for q in range(n - n_seg):
-        for col in range(3):
-            circ_out[q, col] = circles[ids[n_seg + q] - m, col]
-    return seg_out, circ_out
