@@ -23,6 +23,7 @@ from wallfollow.sim.lidar import (
     Lidar,
     LidarParams,
     _fast_atan2,
+    _fast_atan2_select,
     beam_directions,
     cast_ranges,
     cast_ranges_batch,
@@ -395,6 +396,26 @@ def test_fast_atan2_error_bound() -> None:
     err = (many(y, x) - np.arctan2(y, x) + math.pi) % (2 * math.pi) - math.pi
     assert np.abs(err).max() < _ATAN2_ERR_RAD
     assert many(np.zeros(1), np.zeros(1))[0] == 0.0
+
+
+def test_the_select_atan2_is_the_branch_atan2() -> None:
+    """The vectorised windows pass uses ``_fast_atan2_select``, the one-segment code
+    ``_fast_atan2``: the same floats, so both pick the same beams."""
+
+    @njit(cache=False)
+    def both(y, x):  # type: ignore[no-untyped-def]
+        a, b = np.empty(y.size), np.empty(y.size)
+        for i in range(y.size):
+            a[i] = _fast_atan2(y[i], x[i])
+            b[i] = _fast_atan2_select(y[i], x[i])
+        return a, b
+
+    rng = np.random.default_rng(1)
+    axis = np.array([0.0, -0.0, 1.0, -1.0, 1e-300, -1e-300])
+    y = np.concatenate((rng.normal(0.0, 5.0, 50_000), np.repeat(axis, axis.size)))
+    x = np.concatenate((rng.normal(0.0, 5.0, 50_000), np.tile(axis, axis.size)))
+    a, b = both(y, x)
+    assert a.tobytes() == b.tobytes()
 
 
 # ====================================================================== Hypothesis

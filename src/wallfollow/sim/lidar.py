@@ -484,20 +484,44 @@ def beam_directions(
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _fast_atan2(y: float, x: float) -> float:
-    """``atan2(y, x)`` to within ``_ATAN2_ERR_RAD`` (an odd polynomial for atan on
-    [0, 1] and the octant symmetries): cheaper than libm's, and only used to pick
-    candidate beams, never for a range. Selects, no branches, so that loops over it
-    vectorise (0 at the origin)."""
-    ax = abs(x)
-    ay = abs(y)
-    hi = max(ax, ay)
-    a = min(ax, ay) / hi if hi > 0.0 else 0.0
+def _atan_unit(a: float) -> float:
+    """``atan(a)`` for ``a`` in [0, 1] to within ``_ATAN2_ERR_RAD``: an odd polynomial."""
     a2 = a * a
-    r = a * (
+    return a * (
         _ATAN_C0
         + a2 * (_ATAN_C1 + a2 * (_ATAN_C2 + a2 * (_ATAN_C3 + a2 * (_ATAN_C4 + a2 * _ATAN_C5))))
     )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _fast_atan2(y: float, x: float) -> float:
+    """``atan2(y, x)`` to within ``_ATAN2_ERR_RAD`` (``_atan_unit`` and the octant
+    symmetries): cheaper than libm's, and only used to pick candidate beams, never for a
+    range. Branches, which the one-segment code predicts well; ``_fast_atan2_select``
+    is the same floats for loops that vectorise."""
+    ax = abs(x)
+    ay = abs(y)
+    hi = max(ax, ay)
+    if hi == 0.0:
+        return 0.0
+    r = _atan_unit(min(ax, ay) / hi)
+    if ay > ax:
+        r = 0.5 * math.pi - r
+    if x < 0.0:
+        r = math.pi - r
+    if y < 0.0:
+        r = -r
+    return r
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _fast_atan2_select(y: float, x: float) -> float:
+    """``_fast_atan2`` with selects instead of branches (the same floats), so that a loop
+    over it vectorises."""
+    ax = abs(x)
+    ay = abs(y)
+    hi = max(ax, ay)
+    r = _atan_unit(min(ax, ay) / hi if hi > 0.0 else 0.0)
     r = 0.5 * math.pi - r if ay > ax else r
     r = math.pi - r if x < 0.0 else r
     return -r if y < 0.0 else r
@@ -945,7 +969,8 @@ def cast_ranges_dirs(
         out: ``(n,)`` float64, overwritten with the distance in metres to the nearest
             hit along each beam, ``inf`` when there is none within ``range_max_m``.
     """
-    for k in range(beam_cos.shape[0]):
+    n = beam_cos.shape[0]
+    for k in range(n):
         out[k] = math.inf
     cy = math.cos(yaw_rad)
     sy = math.sin(yaw_rad)
@@ -957,19 +982,49 @@ def cast_ranges_dirs(
     reach = range_max_m + _BOX_PAD_M
     x_lo, x_hi = ox_m - reach, ox_m + reach
     y_lo, y_hi = oy_m - reach, oy_m + reach
+    # The loops spell out what _segment_cast and _circle_cast do: through the inlined
+    # helpers (their early returns) this loop runs about a tenth slower on a room.
     for j in range(segments.shape[0]):
         if _segment_outside_box(segments, j, x_lo, x_hi, y_lo, y_hi):
             continue
         ax, ay, bx, by = _segment_in_sensor_frame(segments, j, ox_m, oy_m, cy, sy)
-        _segment_cast(
-            ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward, beam_cos, beam_sin, out
+        kind, k_lo, k_hi, turn = _segment_window(
+            ax, ay, bx, by, rmax2, angle_min_rad, inv_inc, forward
         )
+        if kind == _SKIP:
+            continue
+        if kind == _ALL_BEAMS:
+            _segment_beams(ax, ay, bx, by, 0, n - 1, beam_cos, beam_sin, out)
+            continue
+        # The window may run past the seam of the scan: then it is two runs of beams.
+        lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
+        if lo0 <= hi0:
+            _segment_beams(ax, ay, bx, by, lo0, hi0, beam_cos, beam_sin, out)
+        if lo1 <= hi1:
+            _segment_beams(ax, ay, bx, by, lo1, hi1, beam_cos, beam_sin, out)
     for j in range(circles.shape[0]):
         qx, qy, r = _circle_in_sensor_frame(circles, j, ox_m, oy_m, cy, sy)
-        _circle_cast(
-            qx, qy, r, range_max_m, angle_min_rad, inv_inc, forward, beam_cos, beam_sin, out
+        kind, k_lo, k_hi, turn = _circle_window(
+            qx, qy, r, range_max_m, angle_min_rad, inv_inc, forward
         )
-    _clip_to_range(out, range_max_m)
+        if kind == _SKIP:
+            continue
+        if kind == _INSIDE:
+            # Inside a solid disc: it blocks every beam at once.
+            for k in range(n):
+                out[k] = 0.0
+            continue
+        if kind == _ALL_BEAMS:
+            _circle_beams(qx, qy, r, 0, n - 1, beam_cos, beam_sin, out)
+            continue
+        lo0, hi0, lo1, hi1 = _window_runs(k_lo, k_hi, turn, n)
+        if lo0 <= hi0:
+            _circle_beams(qx, qy, r, lo0, hi0, beam_cos, beam_sin, out)
+        if lo1 <= hi1:
+            _circle_beams(qx, qy, r, lo1, hi1, beam_cos, beam_sin, out)
+    for k in range(n):
+        if out[k] > range_max_m:
+            out[k] = math.inf
 
 
 # The grid kernel's scratch rows (``cast_ranges_grid``): the candidates' end points in
@@ -1051,7 +1106,7 @@ def _grid_windows(
             & (cross <= 0.5 * dot)
         )
         half = cross / dot
-        start = _fast_atan2(my, mx) - half
+        start = _fast_atan2_select(my, mx) - half
         span = 2.0 * half
         off = start - angle_min_rad if forward else angle_min_rad - start - span
         off -= _TWO_PI * np.floor(off * _INV_TWO_PI)
