@@ -671,6 +671,21 @@ def _circle_beams(
 _SKIP, _ALL_BEAMS, _WINDOW, _INSIDE = 0, 1, 2, 3
 
 
+# The grid kernel's scratch rows (``cast_ranges_grid``): the candidates' end points in
+# the sensor frame, their beam window ``lo..hi``, what is left to do with them (a float,
+# so that the pass deciding it vectorises), the directions of beams ``lo`` and ``lo + 1``
+# and their hits.
+_AX, _AY, _BX, _BY, _LO, _HI, _DO, _COS0, _SIN0, _COS1, _SIN1, _HIT0, _HIT1 = range(13)
+_SCRATCH_ROWS = 13
+# ``_DO``: nothing (out of range), done by the two hits (a window of at most two beams),
+# a window of more beams (cast after), or a case the windows pass leaves to
+# ``_segment_cast`` (near the sensor, seen wide, or across the seam of the scan).
+_DO_NOTHING, _DO_TWO, _DO_RUN, _DO_SCALAR = 0.0, 1.0, 2.0, 3.0
+# A window of at most this many beams is cast one beam at a time, a wider one by the
+# vectorised ``_segment_beams``, whose set-up costs as much as several beams.
+_SHORT_RUN = 8
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def _rotated(dx: float, dy: float, cy: float, sy: float) -> tuple[float, float]:
     """The world-frame offset ``(dx, dy)`` in the frame of heading ``(cy, sy) = (cos,
@@ -1025,21 +1040,6 @@ def cast_ranges_dirs(
     for k in range(n):
         if out[k] > range_max_m:
             out[k] = math.inf
-
-
-# The grid kernel's scratch rows (``cast_ranges_grid``): the candidates' end points in
-# the sensor frame, their beam window ``lo..hi``, what is left to do with them (a float,
-# so that the pass deciding it vectorises), the directions of beams ``lo`` and ``lo + 1``
-# and their hits.
-_AX, _AY, _BX, _BY, _LO, _HI, _DO, _COS0, _SIN0, _COS1, _SIN1, _HIT0, _HIT1 = range(13)
-_SCRATCH_ROWS = 13
-# ``_DO``: nothing (out of range), done by the two hits (a window of at most two beams),
-# a window of more beams (cast after), or a case the windows pass leaves to
-# ``_segment_cast`` (near the sensor, seen wide, or across the seam of the scan).
-_DO_NOTHING, _DO_TWO, _DO_RUN, _DO_SCALAR = 0.0, 1.0, 2.0, 3.0
-# A window of at most this many beams is cast one beam at a time, a wider one by the
-# vectorised ``_segment_beams``, whose set-up costs as much as several beams.
-_SHORT_RUN = 8
 
 
 @njit(cache=True, error_model="numpy", inline="always")
