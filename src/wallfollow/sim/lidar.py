@@ -598,7 +598,14 @@ def _segment_beams(
     out: npt.NDArray[np.float64],
 ) -> None:
     """Lower ``out[lo..hi]`` to the hits of those beams (``_segment_hit``) on the
-    sensor-frame segment ``a-b`` (no range_max check)."""
+    sensor-frame segment ``a-b`` (no range_max check).
+
+    The run widens to whole blocks of four beams (within ``0..n-1``), so that the
+    vectorised loop has no scalar remainder: a beam tested beyond the window only
+    adds the pair's own exact hit (``inf`` for a miss) to the minimum, the same float
+    a cast of every beam takes."""
+    lo = lo & -4
+    hi = min(beam_cos.shape[0] - 1, hi | 3)
     cs = beam_cos[lo : hi + 1]
     sn = beam_sin[lo : hi + 1]
     best = out[lo : hi + 1]
