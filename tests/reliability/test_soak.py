@@ -67,9 +67,13 @@ def test_soak_short(tmp_path) -> None:
 
 
 def test_the_memory_check_catches_a_leak(tmp_path) -> None:
+    # 60 s in chunks of 50 rows: 12 samples, as many as the soak above takes, and a kept
+    # chunk (8 kB) well above the few kB of noise the soak's tolerance allows for.
     result = run_soak(
-        tmp_path / "leak.csv", duration_s=120.0, chunk_rows=100, trace_memory=True, seed=11, sink_factory=LeakySink
+        tmp_path / "leak.csv", duration_s=60.0, chunk_rows=50, trace_memory=True, seed=11,
+        sink_factory=LeakySink,
     )
+    assert len(result.memory_samples_bytes) >= 8
     assert result.memory_growth_bytes > result.chunk_bytes / 2  # about one chunk per chunk
 
 
