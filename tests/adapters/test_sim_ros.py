@@ -15,9 +15,11 @@ import csv
 import json
 import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 import xmlrpc.client
 from collections.abc import Iterator
@@ -102,6 +104,53 @@ def _check_run(out: Path, name: str, steps: int) -> dict[str, Any]:
     return m
 
 
+def _running(pid: int) -> bool:
+    """``pid`` is a process that has not exited (a zombie has)."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat[stat.rindex(")") + 2] != "Z"
+
+
+# roslaunch (roscore) starts rosmaster and rosout each in a session of its own, and a SIGINT
+# while it is still starting them is not acted on: the leader ignores SIGINT, or exits
+# without its child, and the child is in no process group of the leader's.
+_LEADER = """
+import signal, subprocess, sys, time
+if sys.argv[1] == "ignores":
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"], start_new_session=True)
+print(child.pid, flush=True)
+try:
+    time.sleep(120)
+except KeyboardInterrupt:
+    pass
+"""
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="no /proc on this system")
+@pytest.mark.parametrize("sigint", ["ignores", "exits"])
+def test_stop_process_group_ends_the_children_in_sessions_of_their_own(sigint: str) -> None:
+    leader = subprocess.Popen([sys.executable, "-c", _LEADER, sigint], stdout=subprocess.PIPE,
+                              stdin=subprocess.DEVNULL, start_new_session=True, text=True)  # fmt: skip
+    assert leader.stdout is not None
+    child = int(leader.stdout.readline())
+    try:
+        stop_process_group(leader, wait_s=1.0)
+        assert leader.poll() is not None
+        deadline = time.monotonic() + 5.0  # init reaps the killed child
+        while _running(child) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not _running(child), f"{sigint}: the leader's child {child} is still running"
+    finally:
+        if _running(child):
+            os.kill(child, signal.SIGKILL)
+        leader.kill()
+        leader.wait()
+        leader.stdout.close()
+
+
 # ---------------------------------------------------------------------- ROS 1
 @pytest.fixture(scope="module")
 def master(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, str]]:
@@ -170,11 +219,29 @@ def test_bench_scores_a_ros1_node_beside_our_controllers(tmp_path: Path) -> None
     assert "--ros-node" in json.loads((out / "run.json").read_text())["command"]
 
 
-def test_bench_reports_a_node_that_exits_at_once_as_a_failed_episode(tmp_path: Path) -> None:
+def _running_with(text: str) -> list[str]:
+    """The command lines of the running processes that contain ``text``."""
+    found = []
+    for entry in os.scandir("/proc"):
+        try:
+            cmdline = Path(entry.path, "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except (OSError, NotADirectoryError):
+            continue
+        if text in cmdline and entry.name.isdigit() and _running(int(entry.name)):
+            found.append(cmdline)
+    return found
+
+
+def test_bench_reports_a_node_that_exits_at_once_as_a_failed_episode(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """The node is gone before sim-ros sees it: that episode fails with the node's
-    words, the rest of the bench runs."""
+    words, the rest of the bench runs, and the episode's roscore (rosmaster, rosout)
+    is gone with it although it had only just started."""
     if not _ros1_ready():
         pytest.skip("ROS 1 not available: roscore is not on PATH (install with scripts/install-ros1-debian.sh)")
+    # The episode's folder, and so its ROS log folder on roscore's processes' command lines.
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     gone = tmp_path / "gone.py"
     gone.write_text("print('no lidar here')\nraise SystemExit(3)\n")
     out = tmp_path / "bench"
@@ -185,6 +252,7 @@ def test_bench_reports_a_node_that_exits_at_once_as_a_failed_episode(tmp_path: P
     assert rows["dvw"]["status"] == "ok"
     bad = rows["ros:gone"]
     assert bad["status"] == "failed" and "the node exited with status 3" in bad["error"] and "no lidar here" in bad["error"]
+    assert _running_with(f"{tmp_path}{os.sep}wallfollow-ros-node-") == []
 
 
 # ---------------------------------------------------------------------- ROS 2

@@ -21,6 +21,7 @@ keeps the score independent of how busy the machine is.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shlex
@@ -74,33 +75,78 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def _master_up(uri: str) -> bool:
+def _roscore_up(uri: str) -> bool:
+    """The master at ``uri`` answers and roscore's rosout publishes on it: roscore has
+    started its core, so a SIGINT from here on stops it and them (see stop_process_group)."""
     try:
-        code, _, _ = xmlrpc.client.ServerProxy(uri).getSystemState("/wallfollow_bench")
-        return bool(code == 1)
+        code, _, (publishers, _, _) = xmlrpc.client.ServerProxy(uri).getSystemState(
+            "/wallfollow_bench"
+        )
     except (OSError, xmlrpc.client.Error):
         return False
+    return code == 1 and any("/rosout" in nodes for _, nodes in publishers)
+
+
+def _descendants(pid: int) -> dict[int, int]:
+    """``{pid: start time}`` of every process below ``pid``, whatever its group or session,
+    from /proc (empty where there is none); the start time tells a later process that got
+    the same pid apart."""
+    parents: dict[int, list[tuple[int, int]]] = {}
+    try:
+        entries = [e.name for e in os.scandir("/proc") if e.name.isdigit()]
+    except OSError:
+        return {}
+    for name in entries:
+        stat = _stat(int(name))
+        if stat is not None:
+            parents.setdefault(stat[0], []).append((int(name), stat[1]))
+    found: dict[int, int] = {}
+    todo = [pid]
+    while todo:
+        for child, start in parents.get(todo.pop(), []):
+            if child not in found:
+                found[child] = start
+                todo.append(child)
+    return found
+
+
+def _stat(pid: int) -> tuple[int, int] | None:
+    """(parent pid, start time) of a running ``pid``; None once it has exited."""
+    try:
+        text = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    fields = text[text.rindex(")") + 2 :].split()  # after "pid (name) "
+    return None if fields[0] == "Z" else (int(fields[1]), int(fields[19]))
 
 
 def stop_process_group(proc: subprocess.Popen[Any] | None, wait_s: float = _STOP_S) -> None:
-    """SIGINT to ``proc``'s process group (roscore's children too), ``wait_s`` for it to
-    end, then SIGKILL; the group's last survivors get SIGKILL either way."""
+    """SIGINT to ``proc``'s process group, ``wait_s`` for it to end, then SIGKILL to the
+    group; and SIGKILL to each process ``proc`` started that is still running, in whatever
+    session. roscore (roslaunch) starts rosmaster and rosout each in a session of its own and
+    stops them on SIGINT, but not when the SIGINT comes while it is still starting them: then
+    it outlives ``wait_s``, and once it is killed they are nobody's children."""
     if proc is None:
         return
-    for sig in (signal.SIGINT, signal.SIGKILL):
-        try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
-            return
-        try:
-            proc.wait(timeout=wait_s)
-            break
-        except subprocess.TimeoutExpired:
-            continue
-    try:  # children that outlived their leader
-        os.killpg(proc.pid, signal.SIGKILL)
+    started = _descendants(proc.pid)
+    try:
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(timeout=wait_s)
     except ProcessLookupError:
         pass
+    except subprocess.TimeoutExpired:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(proc.pid, signal.SIGSTOP)  # it starts no more children while they are listed
+        started.update(_descendants(proc.pid))
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGKILL)  # the group's survivors, the leader too
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        proc.wait(timeout=wait_s)
+    for pid, start in started.items():
+        stat = _stat(pid)
+        if stat is not None and stat[1] == start:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
 
 
 def _tail(path: Path, chars: int = 1500) -> str:
@@ -162,7 +208,7 @@ class RosNodeEpisodes:
                             stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True,
                         )  # fmt: skip
                     deadline = time.monotonic() + _MASTER_START_S
-                    while not _master_up(uri):
+                    while not _roscore_up(uri):
                         if core.poll() is not None or time.monotonic() > deadline:
                             raise RuntimeError(
                                 f"roscore did not start: {_tail(tmp / 'roscore.log')}"
