@@ -60,8 +60,16 @@ case "$verb" in
     test)
         ensure_venv
         ensure_installed dev
+        # The tests run on every core (pytest-xdist); tests that need the same exclusive
+        # resource share an xdist_group and so one worker. A later -n or --dist wins, and
+        # -p no:xdist (or -n 0) runs them in this process, one after another.
+        parallel="-n auto --dist loadgroup"
+        for arg in "$@"; do
+            case "$arg" in no:xdist | -pno:xdist) parallel= ;; esac
+        done
         rc=0
-        "$VENV/bin/python" -m pytest "$@" || rc=$?
+        # $parallel unquoted: two words, or none
+        "$VENV/bin/python" -m pytest $parallel "$@" || rc=$?
         if [ "$rc" -eq 5 ]; then
             echo "dev.sh: pytest collected no tests; that is a failure here" >&2
             exit 1

@@ -256,11 +256,17 @@ def test_bench_reports_a_node_that_exits_at_once_as_a_failed_episode(
 
 
 # ---------------------------------------------------------------------- ROS 2
+# The ROS 2 tests pick their ROS_DOMAIN_ID from a process id; in one xdist group they run one
+# after another, so two of them never share a domain (test_ros2_node.py's node test too).
+ROS2_DOMAIN = pytest.mark.xdist_group("ros2_domain")
+
+
 def _ros2_env(tmp: Path) -> dict[str, str]:
     return dict(_ros_env(tmp), ROS_DOMAIN_ID=str(101 - os.getpid() % 50), **LOCALHOST_ENV)
 
 
 @ROS2
+@ROS2_DOMAIN
 def test_sim_ros_ros2_lockstep_drives_a_lab_node_and_writes_the_run_files(tmp_path: Path) -> None:
     assert ROS2_PYTHON is not None
     start = time.monotonic()
@@ -280,6 +286,7 @@ def test_sim_ros_ros2_lockstep_drives_a_lab_node_and_writes_the_run_files(tmp_pa
 
 
 @ROS2
+@ROS2_DOMAIN
 def test_bench_scores_a_ros2_node_beside_our_controllers(tmp_path: Path) -> None:
     assert ROS2_PYTHON is not None
     out = tmp_path / "bench"
