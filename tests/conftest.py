@@ -62,3 +62,30 @@ def room_map(tmp_path: Path) -> Path:
     path = tmp_path / "room.yaml"
     path.write_text("\n".join(keys) + "\n", encoding="utf-8")
     return path
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """On the controller of a run over several workers (pytest-xdist), compile what most
+    tests run before the workers start: one control step of every controller on both
+    profiles, on a built-in room and on a map (the compiled episodes, the plain loop, the
+    lidar's and the grids' kernels). numba writes them to its on-disk cache and every
+    worker loads them from there, instead of each worker compiling the same functions
+    at the same time on a fresh clone. A run in one process compiles as it goes."""
+    if hasattr(config, "workerinput") or not config.getoption("numprocesses", None):
+        return
+    import dataclasses
+
+    from wallfollow.bench.engine import run_episode_spec
+    from wallfollow.bench.grid import build_grid
+    from wallfollow.control.registry import controller_names
+    from wallfollow.runs.profiles import get_profile
+
+    specs = build_grid(
+        ["scene1", "nav2_depot"], controller_names(), ["paper-sim", "paper-robot"], [0],
+        duration_s=1.0,
+    )  # fmt: skip
+    for spec in specs:
+        try:
+            run_episode_spec(dataclasses.replace(spec, duration_s=get_profile(spec.profile).dt_s))
+        except Exception:  # noqa: BLE001 - the tests that run it report what is wrong
+            pass
