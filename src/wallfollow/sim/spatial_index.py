@@ -399,7 +399,7 @@ def side_and_min_distance(
                             if d < best:
                                 best = d
                         if sa >= 0.0 or sb >= 0.0:
-                            d = _side_segment(x_m, y_m, nx_, ny_, segments, k)
+                            d = _side_clipped(x_m, y_m, ax, ay, bx, by, sa, sb)
                             if d < side:
                                 side = d
                         continue
@@ -439,19 +439,12 @@ def side_distance(
 
 
 @njit(cache=True, inline="always")
-def _side_segment(
-    x_m: float, y_m: float, nx: float, ny: float, segments: NDArray[np.float64], i: int
+def _side_clipped(
+    x_m: float, y_m: float, ax: float, ay: float, bx: float, by: float, sa: float, sb: float
 ) -> float:
-    """``robot.side_wall_distance``'s distance to segment ``i`` clipped to the half-plane
-    of normal ``(nx, ny)`` (``inf``: all of it on the other side)."""
-    ax = segments[i, 0]
-    ay = segments[i, 1]
-    bx = segments[i, 2]
-    by = segments[i, 3]
-    sa = (ax - x_m) * nx + (ay - y_m) * ny
-    sb = (bx - x_m) * nx + (by - y_m) * ny
-    if sa < 0.0 and sb < 0.0:
-        return math.inf
+    """``robot.side_wall_distance``'s distance to the segment ``a-b`` clipped to the
+    half-plane where the signed offsets ``sa``, ``sb`` of its end points (along the
+    half-plane's normal) are not negative; at least one of them is not."""
     if sa < 0.0:
         t = sa / (sa - sb)
         ax = ax + t * (bx - ax)
