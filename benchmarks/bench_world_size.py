@@ -40,9 +40,9 @@ import numpy as np
 from wallfollow.control.dvw import DVWController, DVWParams
 from wallfollow.runs.compiled import compiled_episode, run_fast
 from wallfollow.sim.lidar import Lidar, LidarParams
-from wallfollow.sim.maps import boundary_segments
 from wallfollow.sim.robot import RobotParams
 from wallfollow.sim.simulation import Simulation
+from wallfollow.sim.solid_cells import SolidCells
 from wallfollow.sim.world import World
 from wallfollow.sim.world_loader import load_world
 
@@ -107,14 +107,15 @@ def slam_like_map(seed: int = 0) -> World:
     sx, sy = 2.0, 1.2
     i0, j0 = round(sx / CELL_M), round(sy / CELL_M)
     ragged[j0 - 10 : j0 + 11, i0 - 10 : i0 + 11] = False
-    segments = boundary_segments(ragged, CELL_M)
+    cells = SolidCells(ragged, CELL_M)
     return World(
-        segments=segments,
+        segments=cells.boundary_segments(),
         name="slam-like",
         start=(sx, sy, 0.0),
         side="right",
         description="synthetic SLAM-like occupancy map, 30 m x 20 m, 5 cm cells",
         source="bench_world_size.slam_like_map",
+        solid_cells=cells,
     )
 
 

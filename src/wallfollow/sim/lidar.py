@@ -41,7 +41,8 @@ so that they come out the same however the scene is rotated or translated:
 * a sensor inside a circle (deeper than 1e-9 m) reads 0 on every beam: the obstacle is
   solid, so it blocks every beam at once (and 0 is below any ``range_min_m``, so the scan
   says "too close" everywhere). A sensor inside a closed polygon of segments sees its
-  inner faces, because segments carry no notion of a solid side;
+  inner faces, because segments carry no notion of a solid side (a map's solid cells
+  serve only to skip walls that cannot be hit, which changes no range);
 * the robot's own body does not occlude the lidar.
 
 Speed: ``cast_ranges_dirs`` is a numba kernel (``cache=True``) over plain arrays and
@@ -55,7 +56,8 @@ covers the approximate angles and the hit tolerances, and wraps around the -pi/+
 and the end of a full-circle scan). The inner loop is
 branch-free, so LLVM vectorises it. ``cast_ranges_grid`` casts only the obstacles that
 the world's lidar grid (``lidar_grid``) files within reach, in passes over all of them
-at once that LLVM vectorises too, which gives the same ranges bit for bit: the compiled
+at once that LLVM vectorises too (and, in an occupancy map, only the walls that can face
+the sensor), which gives the same ranges bit for bit: the compiled
 episode casts that way, and ``Lidar`` does for a ``World`` of more than
 ``lidar_grid.CULL_MIN_ITEMS`` obstacles. See ``docs/lidar.md`` for the measured rates.
 ``wallfollow.sim.lidar_reference`` holds the independent numpy caster (beams x segments,
@@ -77,7 +79,7 @@ from numba import njit
 from .._checks import float_of, unknown_key
 from ..errors import ConfigError
 from ..scan import LaserScan, covers_full_circle, last_beam_angle_rad
-from .lidar_grid import LidarGrid, lidar_grid_cells
+from .lidar_grid import FREE_MARGIN_M, LidarGrid, lidar_grid_cells
 from .pose import Pose, as_pose
 from .world import World
 
@@ -1050,19 +1052,56 @@ def cast_ranges_dirs(
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _row_span(
-    j: int, ox_m: float, oy_m: float, rad: float, x0: float, y0: float, cell: float, nx: int
+def _line_span(
+    j: int, oa_m: float, ob_m: float, rad: float, a0: float, b0: float, cell: float, n: int
 ) -> tuple[int, int]:
-    """The cells ``i_lo..i_hi`` of grid row ``j`` that come within ``rad`` of the sensor
-    (``i_lo > i_hi`` for none)."""
-    row_lo = y0 + j * cell
-    dy = max(row_lo - oy_m, oy_m - (row_lo + cell), 0.0)
-    if dy > rad:
+    """The cells ``i_lo..i_hi`` of line ``j`` of a grid that come within ``rad`` of the
+    sensor (``i_lo > i_hi`` for none). For a row, ``a`` is y and ``b`` is x (``oa_m`` the
+    sensor's y, ``a0`` the grid's lowest y, ``n`` the cells along x); for a column, the
+    other way round."""
+    line_lo = a0 + j * cell
+    da = max(line_lo - oa_m, oa_m - (line_lo + cell), 0.0)
+    if da > rad:
         return 1, 0
-    half = math.sqrt(rad * rad - dy * dy)
-    i_lo = max(math.floor((ox_m - half - x0) / cell), 0)
-    i_hi = min(math.floor((ox_m + half - x0) / cell), nx - 1)
+    half = math.sqrt(rad * rad - da * da)
+    i_lo = max(math.floor((ob_m - half - b0) / cell), 0)
+    i_hi = min(math.floor((ob_m + half - b0) / cell), n - 1)
     return int(i_lo), int(i_hi)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _line_faces_away(sheet: int, line_lo: float, cell: float, ox_m: float, oy_m: float) -> bool:
+    """Whether every wall that sheet ``sheet`` of a grid by solid sides files in the
+    line of cells from ``line_lo`` (a row's lowest y, a column's lowest x) faces away
+    from a sensor at ``(ox_m, oy_m)``, by more than ``_BOX_PAD_M``: the sensor lies on
+    the solid side of each (``lidar_grid``'s sheets: 0 free above, 1 free below, 2 free
+    to the right, 3 free to the left)."""
+    if sheet == 0:
+        return oy_m < line_lo - _BOX_PAD_M
+    if sheet == 1:
+        return oy_m > line_lo + cell + _BOX_PAD_M
+    if sheet == 2:
+        return ox_m < line_lo - _BOX_PAD_M
+    return ox_m > line_lo + cell + _BOX_PAD_M
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _in_free_cell(
+    x_m: float, y_m: float, solid: npt.NDArray[np.uint8], sx0: float, sy0: float, sres: float
+) -> bool:
+    """Whether ``(x_m, y_m)`` lies in a free cell of ``solid`` (``lidar_grid``), more
+    than ``FREE_MARGIN_M`` inside it; outside the cells counts as solid."""
+    h, w = solid.shape
+    fx = (x_m - sx0) / sres
+    fy = (y_m - sy0) / sres
+    if not ((fx >= 0.0) & (fx < w) & (fy >= 0.0) & (fy < h)):
+        return False
+    i = int(math.floor(fx))
+    j = int(math.floor(fy))
+    if solid[j, i] != 0:
+        return False
+    m = FREE_MARGIN_M / sres
+    return (fx - i > m) & (i + 1.0 - fx > m) & (fy - j > m) & (j + 1.0 - fy > m)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -1188,16 +1227,21 @@ def cast_ranges_grid(
     files within range of the sensor: the same ranges, bit for bit; a grid of one cell
     casts the whole world.
 
-    The short segments of the rows of cells in reach come as contiguous runs of columns:
-    they are copied into the sensor frame, with the long segments in range (box test),
-    and cast in passes over all of them: their windows (``_grid_windows``), their hits on
+    The short segments of the lines of cells in reach come as contiguous runs of
+    columns, a run per row of cells (and, in a grid by solid sides, per column and
+    sheet). From a sensor in a free cell (``_in_free_cell``), a grid by solid sides skips
+    the lines whose walls all face away (``_line_faces_away``) and the long walls that
+    face away: a beam from free space meets a wall that faces it before any that does
+    not (``lidar_grid``), so the minimum per beam is the same. The runs are copied into
+    the sensor frame, with the long segments in range (box test), and cast in passes
+    over all of them: their windows (``_grid_windows``), their hits on
     a window of at most two beams (``_grid_two_hits``), each of those hits into its beam,
     then the wider windows and the cases the windows pass leaves to ``_segment_cast``.
     Every segment that ``cast_ranges_dirs`` tests is tested against the same beams, with
     the same floats, and the minimum per beam does not depend on the order
     (``_segment_hit``). The circles are cast one by one, as ``cast_ranges_dirs`` does.
     """
-    meta, seg_start, seg_cols, seg_long, circ_start, circ_cols, circ_long = grid
+    meta, seg_start, seg_cols, seg_long, circ_start, circ_cols, circ_long, solid = grid
     nx = int(meta[3])
     ny = int(meta[4])
     if nx * ny == 1:
@@ -1209,6 +1253,7 @@ def cast_ranges_grid(
     x0 = meta[0]
     y0 = meta[1]
     cell = meta[2]
+    sheets = int(meta[6])
     n = beam_cos.shape[0]
     for k in range(n):
         out[k] = math.inf
@@ -1219,34 +1264,67 @@ def cast_ranges_grid(
     rmax2 = range_max_m * range_max_m
     # Everything with a point in range has its midpoint (centre) within ``reach`` more.
     rad = range_max_m + meta[5] + _BOX_PAD_M
+    cull = sheets == 4 and _in_free_cell(ox_m, oy_m, solid, meta[7], meta[8], meta[9])
     j_lo = max(math.floor((oy_m - rad - y0) / cell), 0)
     j_hi = min(math.floor((oy_m + rad - y0) / cell), ny - 1)
     rows = max(j_hi - j_lo + 1, 0)
     spans = np.empty((rows, 2), dtype=np.int64)
-    count = seg_long.shape[1]
     for r in range(rows):
-        i_lo, i_hi = _row_span(j_lo + r, ox_m, oy_m, rad, x0, y0, cell, nx)
-        spans[r, 0] = i_lo
-        spans[r, 1] = i_hi
-        if i_lo <= i_hi:
-            c = (j_lo + r) * nx
-            count += seg_start[c + i_hi + 1] - seg_start[c + i_lo]
-    sc = np.empty((_SCRATCH_ROWS, count))
-    nc = 0
-    for r in range(rows):
-        if spans[r, 0] > spans[r, 1]:
-            continue
-        c = (j_lo + r) * nx
-        s0 = seg_start[c + spans[r, 0]]
-        s1 = seg_start[c + spans[r, 1] + 1]
-        nc = _to_sensor_frame(seg_cols, s0, s1, ox_m, oy_m, cy, sy, sc, nc)
+        spans[r, 0], spans[r, 1] = _line_span(j_lo + r, oy_m, ox_m, rad, y0, x0, cell, nx)
+    i_lo = 0
+    cols = 0
+    if sheets == 4:
+        i_lo = max(math.floor((ox_m - rad - x0) / cell), 0)
+        cols = max(min(math.floor((ox_m + rad - x0) / cell), nx - 1) - i_lo + 1, 0)
+    col_spans = np.empty((cols, 2), dtype=np.int64)
+    for r in range(cols):
+        col_spans[r, 0], col_spans[r, 1] = _line_span(i_lo + r, ox_m, oy_m, rad, x0, y0, cell, ny)
+    # The runs of columns of seg_cols to cast: each line of cells in reach of each sheet,
+    # but the lines whose walls all face away.
+    runs = np.empty((2 * (rows + cols) if sheets == 4 else rows, 2), dtype=np.int64)
+    nrun = 0
+    count = 0
+    per_sheet = nx * ny + 1
+    for k in range(sheets):
+        by_rows = k < 2
+        lines = rows if by_rows else cols
+        first = j_lo if by_rows else i_lo
+        for r in range(lines):
+            lo, hi = (spans[r, 0], spans[r, 1]) if by_rows else (col_spans[r, 0], col_spans[r, 1])
+            if lo > hi:
+                continue
+            line_lo = (y0 if by_rows else x0) + (first + r) * cell
+            if cull and _line_faces_away(k, line_lo, cell, ox_m, oy_m):
+                continue
+            c = k * per_sheet + (first + r) * (nx if by_rows else ny)
+            s0 = seg_start[c + lo]
+            s1 = seg_start[c + hi + 1]
+            runs[nrun, 0] = s0
+            runs[nrun, 1] = s1
+            nrun += s1 > s0
+            count += s1 - s0
     box = range_max_m + _BOX_PAD_M  # the box test of cast_ranges_dirs
+    pick = np.empty(seg_long.shape[1], dtype=np.int64)
+    n_long = 0
     for q in range(seg_long.shape[1]):
-        if not _box_misses(
+        if _box_misses(
             seg_long[0, q], seg_long[1, q], seg_long[2, q], seg_long[3, q],
             ox_m - box, ox_m + box, oy_m - box, oy_m + box,
         ):  # fmt: skip
-            nc = _to_sensor_frame(seg_long, q, q + 1, ox_m, oy_m, cy, sy, sc, nc)
+            continue
+        # Facing away: the sensor lies on the solid side of the wall's line.
+        away = (ox_m - seg_long[0, q]) * seg_long[4, q] + (oy_m - seg_long[1, q]) * seg_long[5, q]
+        if cull and away < -_BOX_PAD_M:
+            continue
+        pick[n_long] = q
+        n_long += 1
+    sc = np.empty((_SCRATCH_ROWS, count + n_long))
+    nc = 0
+    for r in range(nrun):
+        nc = _to_sensor_frame(seg_cols, runs[r, 0], runs[r, 1], ox_m, oy_m, cy, sy, sc, nc)
+    for p in range(n_long):
+        q = pick[p]
+        nc = _to_sensor_frame(seg_long, q, q + 1, ox_m, oy_m, cy, sy, sc, nc)
     _grid_windows(sc, nc, rmax2, angle_min_rad, inv_inc, forward, n)
     _grid_two_hits(sc, nc, beam_cos, beam_sin)
     last = np.uint64(n - 1)
@@ -1430,7 +1508,7 @@ def _cast(
 ) -> None:
     """``cast_ranges_dirs`` over the whole world (``grid`` None, or of one cell) or
     ``cast_ranges_grid``. The grid's cells are counted here, before the call: passing its
-    seven arrays to ``cast_ranges_grid`` costs a small world's scan a fifth more."""
+    eight arrays to ``cast_ranges_grid`` costs a small world's scan a fifth more."""
     if grid is None or grid[0][3] * grid[0][4] == 1.0:
         cast_ranges_dirs(
             segments, circles, ox_m, oy_m, yaw_rad, angle_min_rad, angle_increment_rad,

@@ -1,5 +1,6 @@
-"""The lidar's grid over a world: every short segment and small circle filed once, in
-the cell of its midpoint or centre, as contiguous columns.
+"""The lidar's grid over a world: every short segment and small circle filed in the cell
+of its midpoint or centre, as contiguous columns; an occupancy map's walls by the side
+their free cells lie on.
 
 A scan of a large map (a ROS occupancy map has thousands of wall pieces a few
 centimetres long) reads the obstacles in range of the sensor. Listed in every cell they
@@ -15,16 +16,35 @@ half its length of its midpoint, so one whose midpoint's cell lies beyond ``rang
 the largest radius of a small circle) is out of range. Longer segments and larger circles
 are few; they are kept apart and tested one by one.
 
-The grid (``build_lidar_grid``) is a tuple of seven arrays:
+**Solid sides.** A world built from an occupancy map (``World.solid_cells``) knows which
+side of each wall is solid. A wall seen from its solid side cannot be the first thing a
+beam from a sensor in free space meets: to reach the wall from that side the beam has
+entered the solid, through a wall that faces it and lies nearer. Such a world's short
+walls are filed in four *sheets*, one per side their free cells lie on: the horizontal
+walls with free cells above (below) by rows of cells, the vertical walls with free cells
+to the right (left) by columns; a wall whose solid side changes along it goes in both
+sheets of its axis. A row of cells wholly above the sensor holds only walls that face it
+in the sheet of walls with free cells below, so a scan reads one sheet of each row and
+one of each column, about half the walls in range, each test a comparison per row
+rather than per wall (``lidar.cast_ranges_grid``). A sensor that is not inside a free
+cell by more than ``FREE_MARGIN_M`` (in a wall, at a cell's edge, outside the map) reads
+every sheet, which is the whole-world cast.
 
-* ``meta``: ``(6,)`` float64 ``x0_m, y0_m, cell_m, nx, ny, reach_m``: cell ``(i, j)``
-  covers ``[x0 + i cell, x0 + (i + 1) cell) x [y0 + j cell, y0 + (j + 1) cell)`` and has
-  the index ``c = j nx + i``;
-* ``seg_start``: ``(nx ny + 1,)`` int64 and ``seg_cols``: ``(4, S)`` float64 rows ``x0, y0,
-  x1, y1`` of the short segments, cell ``c``'s in columns ``seg_start[c]:seg_start[c + 1]``;
-* ``seg_long``: ``(4, L)`` the other segments, in the same rows;
+The grid (``build_lidar_grid``) is a tuple of eight arrays:
+
+* ``meta``: ``(10,)`` float64 ``x0_m, y0_m, cell_m, nx, ny, reach_m, sheets, sx0_m,
+  sy0_m, sres_m``: cell ``(i, j)`` covers ``[x0 + i cell, x0 + (i + 1) cell) x [y0 + j
+  cell, y0 + (j + 1) cell)``; ``sheets`` is 1 (every short segment in sheet 0, by rows)
+  or 4 (the sheets above, in that order); ``sx0, sy0, sres`` place the solid cells;
+* ``seg_start``: ``(sheets (nx ny + 1),)`` int64, each sheet's offsets after the last's,
+  and ``seg_cols``: ``(4, S)`` float64 rows ``x0, y0, x1, y1`` of the short segments: in
+  sheet ``k``, cell ``c``'s are columns ``seg_start[k (nx ny + 1) + c]`` up to the next
+  offset, with ``c = j nx + i`` in a sheet by rows and ``c = i ny + j`` by columns;
+* ``seg_long``: ``(6, L)`` the other segments, in the same rows, then the unit normal
+  towards their free side (``0, 0`` when that is not known);
 * ``circ_start``, ``circ_cols`` ``(3, Ks)`` (rows ``cx, cy, r``) and ``circ_long``
-  ``(3, Kl)``: the same for the circles (small: radius at most half a cell).
+  ``(3, Kl)``: the same for the circles (small: radius at most half a cell), by rows;
+* ``solid``: ``(H, W)`` uint8, the solid cells (``(0, 0)`` without them).
 
 The coordinates are copies of the world's, so a cast from the grid computes the same
 floats as one from the world's arrays. A world of at most ``CULL_MIN_ITEMS`` obstacles
@@ -39,11 +59,17 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["CULL_MIN_ITEMS", "LidarGrid", "build_lidar_grid", "lidar_grid_cells"]
+from .solid_cells import SolidCells
+
+__all__ = ["CULL_MIN_ITEMS", "FREE_MARGIN_M", "LidarGrid", "build_lidar_grid", "lidar_grid_cells"]
 
 #: A world of at most this many segments and circles gets a grid of one cell: the lidar
 #: casts it whole, which is as fast as any cull.
 CULL_MIN_ITEMS = 128
+#: A sensor closer than this to the edge of its free cell (metres) reads every sheet: far
+#: above the rounding of a coordinate, so the sensor is outside the solid cells for the
+#: floats the cast computes with.
+FREE_MARGIN_M = 1e-9
 # The grid has at most this many cells along either axis.
 _MAX_CELLS_PER_AXIS = 1024
 
@@ -55,11 +81,16 @@ LidarGrid = tuple[
     NDArray[np.int64],
     NDArray[np.float64],
     NDArray[np.float64],
+    NDArray[np.uint8],
 ]
 
 
 def build_lidar_grid(
-    segments: NDArray[np.float64], circles: NDArray[np.float64], cell_m: float | None = None
+    segments: NDArray[np.float64],
+    circles: NDArray[np.float64],
+    cell_m: float | None = None,
+    *,
+    solid_cells: SolidCells | None = None,
 ) -> LidarGrid:
     """The lidar grid of ``(M, 4)`` segments and ``(K, 3)`` circles (module docstring).
 
@@ -69,8 +100,16 @@ def build_lidar_grid(
             longer side; by default ``sqrt(area / (M + K))`` of its bounding box (about
             one obstacle per cell), and one cell for at most ``CULL_MIN_ITEMS``
             obstacles.
+        solid_cells: the cells whose walls ``segments`` are
+            (``SolidCells.boundary_segments()``), or None: with them the short walls are
+            filed in four sheets by their solid side.
+
+    Raises:
+        ValueError: ``solid_cells`` whose walls are not ``segments``.
     """
     seg = np.asarray(segments, dtype=np.float64).reshape(-1, 4)
+    if solid_cells is not None and not np.array_equal(solid_cells.boundary_segments(), seg):
+        raise ValueError("solid_cells: their walls (boundary_segments) must be the segments")
     circ = np.asarray(circles, dtype=np.float64).reshape(-1, 3)
     xs = np.concatenate((seg[:, 0], seg[:, 2], circ[:, 0] - circ[:, 2], circ[:, 0] + circ[:, 2]))
     ys = np.concatenate((seg[:, 1], seg[:, 3], circ[:, 1] - circ[:, 2], circ[:, 1] + circ[:, 2]))
@@ -91,20 +130,46 @@ def build_lidar_grid(
 
     lengths = np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1])
     short = lengths <= cell
-    seg_start, seg_cols = _file(
-        0.5 * (seg[short, 0] + seg[short, 2]), 0.5 * (seg[short, 1] + seg[short, 3]),
-        seg[short], x0, y0, cell, nx, ny,
-    )  # fmt: skip
+    mid_x = 0.5 * (seg[:, 0] + seg[:, 2])
+    mid_y = 0.5 * (seg[:, 1] + seg[:, 3])
+    normals = np.zeros((seg.shape[0], 2))
+    if solid_cells is None or nx * ny == 1:
+        sheets = 1
+        seg_start, seg_cols = _file(mid_x[short], mid_y[short], seg[short], x0, y0, cell, nx, ny)
+    else:
+        sheets = 4
+        side = solid_cells.boundary_sides.astype(np.float64)
+        horizontal = seg[:, 1] == seg[:, 3]
+        normals[horizontal, 1] = side[horizontal]
+        normals[~horizontal, 0] = side[~horizontal]
+        starts = []
+        cols = []
+        for by_rows, sign in ((True, 1.0), (True, -1.0), (False, 1.0), (False, -1.0)):
+            pick = short & (horizontal == by_rows) & (side != -sign)
+            if by_rows:
+                start, c = _file(mid_x[pick], mid_y[pick], seg[pick], x0, y0, cell, nx, ny)
+            else:  # by columns: cell (i, j) is c = i ny + j
+                start, c = _file(mid_y[pick], mid_x[pick], seg[pick], y0, x0, cell, ny, nx)
+            starts.append(start + sum(p.shape[1] for p in cols))
+            cols.append(c)
+        seg_start = np.concatenate(starts)
+        seg_cols = np.ascontiguousarray(np.hstack(cols))
     small = circ[:, 2] <= 0.5 * cell
     circ_start, circ_cols = _file(circ[small, 0], circ[small, 1], circ[small], x0, y0, cell, nx, ny)
     reach = max(
         0.5 * float(lengths[short].max()) if short.any() else 0.0,
         float(circ[small, 2].max()) if small.any() else 0.0,
     )
-    meta = np.array([x0, y0, cell, float(nx), float(ny), reach])
-    seg_long = np.ascontiguousarray(seg[~short].T)
+    if sheets == 4 and solid_cells is not None:
+        solid = solid_cells.solid_array()
+        place = (solid_cells.origin_x_m, solid_cells.origin_y_m, solid_cells.resolution_m)
+    else:
+        solid = np.zeros((0, 0), dtype=np.uint8)
+        place = (0.0, 0.0, 1.0)
+    meta = np.array([x0, y0, cell, float(nx), float(ny), reach, float(sheets), *place])
+    seg_long = np.ascontiguousarray(np.hstack((seg[~short], normals[~short])).T)
     circ_long = np.ascontiguousarray(circ[~small].T)
-    return meta, seg_start, seg_cols, seg_long, circ_start, circ_cols, circ_long
+    return meta, seg_start, seg_cols, seg_long, circ_start, circ_cols, circ_long, solid
 
 
 def lidar_grid_cells(grid: LidarGrid) -> int:

@@ -51,6 +51,7 @@ from ..side import check_side
 from ..yaml_safe import read_regular_file
 from .geometry import point_segment_distance
 from .pose import Pose, as_pose
+from .solid_cells import SolidCells, boundary_segments
 from .world import START_CLEARANCE_M, World
 from .yaml_fields import MAX_COORD_M, parse_number, parse_text, read_yaml, start_from_mapping
 
@@ -310,59 +311,6 @@ def obstacle_mask(values: NDArray[np.int8], *, unknown_is_free: bool = False) ->
     return v != OCC_FREE
 
 
-def _runs(edges: NDArray[np.bool_]) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
-    """``(line, start, stop)`` of every run of True along axis 1 (``stop`` exclusive)."""
-    padded = np.zeros((edges.shape[0], edges.shape[1] + 2), dtype=np.int8)
-    padded[:, 1:-1] = edges
-    step = np.diff(padded, axis=1)
-    line, start = np.nonzero(step == 1)
-    _, stop = np.nonzero(step == -1)
-    return line, start, stop
-
-
-def boundary_segments(
-    obstacles: NDArray[np.bool_], resolution_m: float, origin: Any = (0.0, 0.0, 0.0)
-) -> NDArray[np.float64]:
-    """Wall segments along every obstacle/free cell edge, merged along grid lines.
-
-    Args:
-        obstacles: ``(H, W)`` bool in map order (row 0 = bottom, as
-            ``OccupancyGrid.data`` reshaped to ``(height, width)``); cell ``(i, j)`` =
-            ``obstacles[j, i]`` covers ``[i, i+1] x [j, j+1]`` cells from the origin.
-            Outside the grid counts as solid.
-        resolution_m: cell size in metres.
-        origin: ``(x_m, y_m, yaw_rad)`` pose of the grid's lower-left corner.
-
-    Returns:
-        ``(M, 4)`` float64 world-frame segments: horizontal runs first (by line from the
-        bottom, then left to right), then vertical runs (by line from the left).
-    """
-    solid = np.asarray(obstacles, dtype=bool)
-    h, w = solid.shape
-    padded = np.ones((h + 2, w + 2), dtype=bool)
-    padded[1:-1, 1:-1] = solid
-    # Horizontal edges: line t (y = t cells) lies between rows t-1 and t.
-    horiz = padded[:-1, 1:-1] != padded[1:, 1:-1]  # (h + 1, w)
-    t, x0, x1 = _runs(horiz)
-    # Vertical edges: line u (x = u cells) lies between columns u-1 and u.
-    vert = (padded[1:-1, :-1] != padded[1:-1, 1:]).T  # (w + 1, h)
-    u, y0, y1 = _runs(vert)
-    local = np.vstack(
-        (
-            np.column_stack((x0, t, x1, t)),
-            np.column_stack((u, y0, u, y1)),
-        )
-    ).astype(np.float64) * float(resolution_m)
-    ox, oy, oyaw = (float(v) for v in origin)
-    c, s = math.cos(oyaw), math.sin(oyaw)
-    out = np.empty_like(local)
-    out[:, 0] = ox + c * local[:, 0] - s * local[:, 1]
-    out[:, 1] = oy + s * local[:, 0] + c * local[:, 1]
-    out[:, 2] = ox + c * local[:, 2] - s * local[:, 3]
-    out[:, 3] = oy + s * local[:, 2] + c * local[:, 3]
-    return out
-
-
 @dataclass(frozen=True, eq=False)
 class OccupancyMap:
     """A loaded map: OccupancyGrid values and their placement.
@@ -561,6 +509,13 @@ def load_map_yaml(
         problem = _map_start_problem(grid, solid, segments, start, unknown_is_free)
         if problem is not None:
             raise ConfigError(problem, source=src, field="start")
+    # A map rotated by a yaw keeps plain walls: the lidar's cull by solid side files walls
+    # by the world's axes (sim/solid_cells.py).
+    cells = (
+        SolidCells(solid, grid.resolution_m, grid.origin.x, grid.origin.y)
+        if grid.origin.yaw == 0.0
+        else None
+    )
     return World(
         segments=segments,
         name=name,
@@ -568,6 +523,7 @@ def load_map_yaml(
         side=side,
         description=description,
         source=src,
+        solid_cells=cells,
     )
 
 

@@ -35,6 +35,7 @@ from .geometry import (
 )
 from .lidar_grid import LidarGrid, build_lidar_grid
 from .pose import Pose, as_pose
+from .solid_cells import SolidCells
 from .spatial_index import PAD_M, SegmentGrid, build_grid, min_distance
 
 __all__ = ["START_CLEARANCE_M", "World"]
@@ -69,11 +70,16 @@ class World:
         polylines: the ``(K_i, 2)`` wall polylines the segments were made from, for
             drawing and for the inside-a-box test; when not given, each segment is its
             own 2-point polyline.
+        solid_cells: the occupancy grid whose walls the segments are
+            (``solid_cells.SolidCells``; an occupancy map's), or None: it tells the lidar
+            which side of each wall is solid.
 
     Raises:
         ConfigError: (``source`` = ``self.source``) for wrong shapes, non-finite
             numbers, a radius <= 0, an unknown side, a world with no walls and no
-            circles, or a start pose inside an obstacle (see the module docstring).
+            circles, a start pose inside an obstacle (see the module docstring), or
+            ``solid_cells`` whose walls (``SolidCells.boundary_segments``) are not the
+            segments.
     """
 
     segments: NDArray[np.float64]
@@ -84,6 +90,7 @@ class World:
     description: str = ""
     source: str | None = None
     polylines: tuple[NDArray[np.float64], ...] = field(default=(), repr=False)
+    solid_cells: SolidCells | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -99,6 +106,20 @@ class World:
             raise ConfigError("the world has no walls and no circles", source=src, field="walls")
         set_(self, "segments", _readonly(seg))
         set_(self, "circles", _readonly(circ))
+        if self.solid_cells is not None:
+            if not isinstance(self.solid_cells, SolidCells):
+                raise ConfigError(
+                    f"expected a SolidCells or None, got {type(self.solid_cells).__name__}",
+                    source=src,
+                    field="solid_cells",
+                )
+            if not np.array_equal(self.solid_cells.boundary_segments(), self.segments):
+                raise ConfigError(
+                    "the walls of these cells (SolidCells.boundary_segments) must be the "
+                    "world's segments, in their order",
+                    source=src,
+                    field="solid_cells",
+                )
         if not isinstance(self.name, str) or not self.name:
             raise ConfigError(
                 f"expected a non-empty string, got {self.name!r}", source=src, field="name"
@@ -159,7 +180,7 @@ class World:
     def lidar_grid(self) -> LidarGrid:
         """The lidar's grid of the segments and circles (``lidar_grid.build_lidar_grid``),
         built on first use and kept: a scan casts what it files within range."""
-        return build_lidar_grid(self.segments, self.circles)
+        return build_lidar_grid(self.segments, self.circles, solid_cells=self.solid_cells)
 
     @property
     def num_segments(self) -> int:

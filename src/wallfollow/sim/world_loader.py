@@ -311,4 +311,5 @@ def _with_overrides(world: World, start: Pose | None, side: str | None) -> World
         description=world.description,
         source=world.source,
         polylines=world.polylines,
+        solid_cells=world.solid_cells,
     )
