@@ -2,7 +2,7 @@
 the plain loop and on the compiled episode, side by side in one process.
 
 Run: ``.venv/bin/python benchmarks/bench_world_size.py [--map MAP.yaml [--start X,Y,YAW]]
-[--duration 60] [--repeats 3] [--clock wall|cpu]``
+[--duration 60] [--repeats 5] [--clock wall|cpu]``
 
 The setting is ``bench_sweep.py``'s: the paper's sensor (360 beams, 1 degree, 5 m, no
 noise) scanned every 0.1 s control step, the ideal robot of the paper's simulation, DVW
@@ -20,8 +20,11 @@ The worlds:
   length 0.05 m); ``--map`` takes any ROS map_server YAML
   instead (with ``--start X,Y,YAW`` when the file has no start pose).
 
-Figures: median steps/s over ``--repeats`` runs per world and path, and the per-step cost
-ratio map / scene1 per path (the ratio factors out most of the machine's speed).
+Figures: each of the four cases (scene1 and the map, plain and fast) is timed in samples
+of about 0.2 s (its episode run back to back as often as that takes), in ``--repeats``
+interleaved rounds; the steps/s are the medians of the samples, and the per-step cost
+ratio map / scene1 per path is the median of the rounds' ratios (each compares samples
+taken moments apart, which factors out the machine's speed and most of its load).
 Compilation happens before any timing (and is cached on disk afterwards).
 """
 
@@ -127,17 +130,28 @@ def _parse_start(text: str) -> tuple[float, float, float]:
 
 
 # ---------------------------------------------------------------------- timing
-def _median_rate(
-    run: Callable[[], int], repeats: int, clock: Callable[[], float] = time.perf_counter
-) -> float:
-    """Median over ``repeats`` of steps / seconds of ``run()`` (returns its steps), timed
-    by ``clock``."""
-    rates = []
-    for _ in range(repeats):
-        t0 = clock()
-        steps = run()
-        rates.append(steps / (clock() - t0))
-    return statistics.median(rates)
+SAMPLE_S = 0.2  # a timed sample runs episodes back to back for about this long
+
+
+def _batch(run: Callable[[], int], clock: Callable[[], float]) -> Callable[[], int]:
+    """``run`` repeated back to back often enough that one call takes about ``SAMPLE_S``
+    (a scene1 episode on the fast path takes a few milliseconds, which one scheduler
+    tick would blur); returns the steps of all of them."""
+    t0 = clock()
+    run()
+    reps = max(1, math.ceil(SAMPLE_S / max(clock() - t0, 1e-6)))
+
+    def batch() -> int:
+        return sum(run() for _ in range(reps))
+
+    return batch
+
+
+def _rate(run: Callable[[], int], clock: Callable[[], float]) -> float:
+    """Steps / seconds of one call of ``run`` (which returns its steps), by ``clock``."""
+    t0 = clock()
+    steps = run()
+    return steps / (clock() - t0)
 
 
 def _plain(world: World, duration_s: float) -> int:
@@ -180,7 +194,7 @@ def main(argv: list[str] | None = None) -> int:
         "--duration", type=float, default=60.0, help="simulated seconds per episode (default 60)"
     )
     ap.add_argument(
-        "--repeats", type=int, default=3, help="repeats per figure, median reported (default 3)"
+        "--repeats", type=int, default=5, help="interleaved rounds, medians reported (default 5)"
     )
     ap.add_argument(
         "--clock",
@@ -203,12 +217,29 @@ def main(argv: list[str] | None = None) -> int:
     _plain(big, 1.0)
     warm_s = time.perf_counter() - t0
 
-    rates = {}
-    for world in (scene1, big):
-        rates[world.name] = (
-            _median_rate(lambda w=world: _plain(w, args.duration), args.repeats, clock),
-            _median_rate(lambda w=world: _fast(w, args.duration), args.repeats, clock),
+    # Interleaved rounds: each times the four cases once, moments apart, so that a ratio
+    # compares samples taken under the same load; the ratio is the median of the rounds'.
+    cases = {
+        (world.name, path): _batch(lambda w=world, f=f: f(w, args.duration), clock)
+        for path, f in (("plain", _plain), ("fast", _fast))
+        for world in (scene1, big)
+    }
+    samples: dict[tuple[str, str], list[float]] = {key: [] for key in cases}
+    for _ in range(args.repeats):
+        for key, run in cases.items():
+            samples[key].append(_rate(run, clock))
+    rates = {
+        world.name: tuple(
+            statistics.median(samples[world.name, path]) for path in ("plain", "fast")
         )
+        for world in (scene1, big)
+    }
+    ratios = [
+        statistics.median(
+            a / b for a, b in zip(samples[scene1.name, path], samples[big.name, path], strict=True)
+        )
+        for path in ("plain", "fast")
+    ]
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
     seg = big.segments
     lengths = np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1])
@@ -221,15 +252,15 @@ def main(argv: list[str] | None = None) -> int:
         f"median length {np.median(lengths):.3f} m"
     )
     print(
-        f"  one {args.duration:g} s episode per run (the same trace on both paths), "
-        f"median of {args.repeats} runs, {args.clock} time"
+        f"  {args.duration:g} s episodes (the same trace on both paths), back to back for "
+        f"about {SAMPLE_S:g} s a sample; medians of {args.repeats} interleaved rounds, "
+        f"{args.clock} time; a ratio is the median of the rounds' ratios"
     )
     print(f"  {'world':<12} {'segments':>8} {'plain steps/s':>14} {'fast steps/s':>14}")
     for world in (scene1, big):
         plain, fast = rates[world.name]
         print(f"  {world.name:<12} {world.num_segments:>8} {plain:>14,.0f} {fast:>14,.0f}")
-    ratio_plain = rates[scene1.name][0] / rates[big.name][0]
-    ratio_fast = rates[scene1.name][1] / rates[big.name][1]
+    ratio_plain, ratio_fast = ratios
     print(f"  {'cost ratio':<12} {'map/scene1':>8} {ratio_plain:>13.1f}x {ratio_fast:>13.1f}x")
     ok = ratio_plain <= TARGET_RATIO and ratio_fast <= TARGET_RATIO
     print(f"  target <= {TARGET_RATIO:g}x on both paths: {'meets' if ok else 'MISSES'}")
