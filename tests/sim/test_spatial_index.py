@@ -134,9 +134,12 @@ def test_grid_layout() -> None:
     seg = np.array([[0.0, 0.0, 10.0, 0.0], [10.0, 0.0, 10.0, 4.0], [2.0, 2.0, 2.0, 2.0]])
     circ = np.array([[5.0, 2.0, 1.0]])
     meta, start, items = build_grid(seg, circ, 1.0)
-    x0, y0, cell, nx, ny = meta
+    x0, y0, cell, nx, ny, near, near_nx, near_ny = meta[:8]
     assert (x0, y0, cell) == (-PAD_M, -PAD_M, 1.0) and (nx, ny) == (11.0, 5.0)
-    assert start.shape == (int(nx * ny) + 1,) and start[-1] == items.shape[0]
+    # Four items: at most four near cells each, not half a cell wide.
+    assert near == pytest.approx(math.sqrt(10.0 * 4.0 / 16.0)) and (near_nx, near_ny) == (7.0, 3.0)
+    assert meta.shape == (8 + 7 * 3,) and start.shape == (11 * 5 + 1 + 7 * 3 + 1,)
+    assert start[-1] == items.shape[0]
     cells_of = {k: [] for k in range(4)}
     for c in range(int(nx * ny)):
         listed = items[start[c] : start[c + 1]]
@@ -160,7 +163,7 @@ def test_every_item_is_listed_in_every_cell_its_padded_box_overlaps(w) -> None:
     grid), each list in ascending item order."""
     seg, circ, cell_m = w
     meta, start, items = build_grid(seg, circ, cell_m)
-    x0, y0, cell, nx, ny = meta
+    x0, y0, cell, nx, ny = meta[:5]
     nx, ny = int(nx), int(ny)
     lo = np.vstack((np.minimum(seg[:, :2], seg[:, 2:]), circ[:, :2] - circ[:, 2:])) - PAD_M
     hi = np.vstack((np.maximum(seg[:, :2], seg[:, 2:]), circ[:, :2] + circ[:, 2:])) + PAD_M
@@ -178,7 +181,38 @@ def test_every_item_is_listed_in_every_cell_its_padded_box_overlaps(w) -> None:
         listed = items[start[c] : start[c + 1]].tolist()
         assert listed == sorted(set(listed))
         got.update((c, k) for k in listed)
-    assert got == want and start[-1] == len(want)
+    assert got == want and start[nx * ny] == len(want)
+
+
+def _near_cells(grid):
+    """``(x0, y0, near_m, near_nx, near_ny, reach_m, lists)`` of a grid's near cells."""
+    meta, start, items = grid
+    x0, y0, cell, nx, ny, near, near_nx, near_ny = meta[:8]
+    first = int(nx) * int(ny) + 1
+    n = int(near_nx) * int(near_ny)
+    lists = [items[start[first + c] : start[first + c + 1]].tolist() for c in range(n)]
+    return x0, y0, near, int(near_nx), int(near_ny), meta[8 : 8 + n], lists
+
+
+@settings(max_examples=60, deadline=None)
+@given(w=worlds(), u=st.floats(0.0, 1.0), v=st.floats(0.0, 1.0))
+def test_a_near_cell_lists_every_item_within_its_reach(w, u, v) -> None:
+    """At any point of a near cell the nearest item is within the cell's reach, and
+    every item off its list is farther than that (the two facts the queries rest on)."""
+    seg, circ, cell_m = w
+    x0, y0, near, near_nx, near_ny, reach, lists = _near_cells(build_grid(seg, circ, cell_m))
+    assert near_nx <= MAX_CELLS_PER_AXIS and near_ny <= MAX_CELLS_PER_AXIS
+    m = seg.shape[0]
+    for c in range(near_nx * near_ny):
+        assert len(lists[c]) == len(set(lists[c]))
+        x = x0 + (c % near_nx + u) * near
+        y = y0 + (c // near_nx + v) * near
+        dist = [geometry.point_segment_distance_scalar(x, y, *s) for s in seg]
+        dist += [abs(math.hypot(x - cx, y - cy) - r) for cx, cy, r in circ]
+        assert min(dist) <= reach[c]
+        if reach[c] == math.inf:
+            assert sorted(lists[c]) == list(range(m + circ.shape[0]))
+        assert all(d > reach[c] for k, d in enumerate(dist) if k not in set(lists[c]))
 
 
 def test_far_queries_and_empty_sides() -> None:
@@ -210,9 +244,15 @@ def test_distances_on_a_ragged_map_equal_the_brute_force() -> None:
     circ = np.array([[1.0, 1.5, 0.2]])
     for cell in (None, 0.07, 0.3):
         grid = build_grid(seg, circ, cell)
+        x0, y0, near, near_nx, near_ny, reach, _ = _near_cells(grid)
+        beyond_reach = 0  # side distances the near lists do not settle: the ring search's
         for x, y, yaw in rng.uniform((0.0, 0.0, -4.0), (4.0, 3.0, 4.0), (300, 3)):
+            i, j = math.floor((x - x0) / near), math.floor((y - y0) / near)
+            c_reach = reach[j * near_nx + i] if 0 <= i < near_nx and 0 <= j < near_ny else -1.0
             for side in (-1.0, 1.0):
                 want = (BRUTE_SIDE(x, y, yaw, side, seg, circ), BRUTE_MIN(x, y, seg, circ))
                 assert side_and_min_distance(x, y, yaw, side, seg, circ, grid) == want
                 assert side_distance(x, y, yaw, side, seg, circ, grid) == want[0]
                 assert min_distance(x, y, seg, circ, grid) == want[1]
+                beyond_reach += want[0] > c_reach
+        assert 0 < beyond_reach < 600

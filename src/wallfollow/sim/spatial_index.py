@@ -8,16 +8,22 @@ segment, each costs time in proportion to the world's size; a ROS map of a build
 thousands of short segments. The grid makes each question cost in proportion to the
 geometry *near* the robot instead.
 
-The grid (``build_grid``) is a tuple of three arrays, ``(meta, cell_start, cell_items)``:
+The grid (``build_grid``) is a tuple of three arrays, ``(meta, start, items)``, which
+hold two indexes: the cells, and the near cells (half the size):
 
-* ``meta``: ``(5,)`` float64 ``x0_m, y0_m, cell_m, nx, ny``: cell ``(i, j)`` covers
+* ``meta``: float64 ``x0_m, y0_m, cell_m, nx, ny, near_m, near_nx, near_ny`` and then
+  ``reach_m`` of each near cell: cell ``(i, j)`` covers
   ``[x0 + i cell, x0 + (i + 1) cell) x [y0 + j cell, y0 + (j + 1) cell)`` and has the
-  index ``c = j nx + i``;
-* ``cell_start``: ``(nx ny + 1,)`` int64, and ``cell_items``: int64 item ids, in CSR
-  form: cell ``c`` holds ``cell_items[cell_start[c]:cell_start[c + 1]]`` in ascending
-  order. Item ``i < M`` is segment ``i``, item ``M + k`` is circle ``k``. An item is
-  listed in every cell its bounding box (padded by ``PAD_M``) overlaps, so a cell lists
-  everything that reaches into it.
+  index ``c = j nx + i``; near cell ``(i, j)`` the same with ``near_m``, ``near_nx``;
+* ``start``: int64, ``nx ny + 1`` offsets of the cells and then ``near_nx near_ny + 1``
+  of the near cells, and ``items``: int64 item ids, in CSR form: cell ``c`` holds
+  ``items[start[c]:start[c + 1]]``, near cell ``c`` the same from ``start[nx ny + 1 +
+  c]``, each list in ascending order. Item ``i < M`` is segment ``i``, item ``M + k`` is
+  circle ``k``. An item is listed in every cell its bounding box (padded by ``PAD_M``)
+  overlaps, so a cell lists everything that reaches into it. A near cell lists every
+  item within its ``reach_m`` of it: the distance from the near cell's centre to the
+  nearest item plus its half diagonal (and ``PAD_M``), which no point of the near cell
+  is farther from its nearest item (``inf``: the list holds every item).
 
 The queries are ``numba.njit(cache=True)`` kernels, called as they are by the plain
 loop (``robot.advance``, ``stepper.measure``) and from the compiled episode,
@@ -27,6 +33,11 @@ the per-item formulas are the same, written out here so
 that this file compiles on its own (numba's cache notices edits to this file only), and
 only items that cannot change the minimum are left out:
 
+* ``min_distance``, ``side_and_min_distance``: at a point in a near cell, its list
+  holds the nearest item, so one pass over it gives the distance. It also holds every
+  item nearer than its reach, and no item's side distance is below its distance, so the
+  side distance from the list is exact when it is within the reach; else (and outside
+  the near cells) the cells' ring search below goes on from what the list gave.
 * ``min_distance``, ``side_distance``, ``side_and_min_distance``, ``escape_length``: the
   cells are searched in square rings around the query point's cell, and the search stops
   once the best distance found is ``PAD_M`` below the distance from the point to the
@@ -68,6 +79,9 @@ PAD_M = 1e-6
 MAX_CELLS_PER_AXIS = 1024
 # A world of at most this many items is one cell: a pass over it is as fast as any search.
 _ONE_CELL_ITEMS = 16
+# The near cells are half a cell wide (shorter lists, more cells to build), but at most
+# this many per item: building a near cell costs a search and a gather.
+_NEAR_CELLS_PER_ITEM = 4
 
 SegmentGrid = tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]]
 
@@ -103,8 +117,15 @@ def build_grid(
     nx = max(1, math.ceil(width / cell))
     ny = max(1, math.ceil(height / cell))
     cell_start, cell_items = _file_items(lo_x, hi_x, lo_y, hi_y, x0, y0, cell, nx, ny)
-    meta = np.array([x0, y0, cell, float(nx), float(ny)])
-    return meta, cell_start, cell_items
+    near = max(0.5 * cell, math.sqrt(width * height / (_NEAR_CELLS_PER_ITEM * total)), 1e-9)
+    near_nx = min(max(1, math.ceil(width / near)), MAX_CELLS_PER_AXIS)
+    near_ny = min(max(1, math.ceil(height / near)), MAX_CELLS_PER_AXIS)
+    near = max(near, width / near_nx, height / near_ny)
+    head = np.array([x0, y0, cell, float(nx), float(ny), near, float(near_nx), float(near_ny)])
+    near_start, near_items, reach = _near_lists(seg, circ, head, cell_start, cell_items)
+    # The near lists follow the cells' lists, their offsets after the cells' offsets.
+    start = np.concatenate((cell_start, near_start + cell_items.shape[0]))
+    return np.concatenate((head, reach)), start, np.concatenate((cell_items, near_items))
 
 
 @njit(cache=True)
@@ -149,6 +170,118 @@ def _file_items(
 def grid_cells(grid: SegmentGrid) -> int:
     """The number of cells of ``grid`` (1: every query is a pass over the world)."""
     return int(grid[0][3]) * int(grid[0][4])
+
+
+@njit(cache=True)
+def _near_lists(
+    segments: NDArray[np.float64],
+    circles: NDArray[np.float64],
+    meta: NDArray[np.float64],
+    start: NDArray[np.int64],
+    items: NDArray[np.int64],
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+    """``(near_start, near_items, reach)`` of the near cells (``meta[5:8]``) over the
+    grid's cells (``start``, ``items``): each near cell lists every item within
+    ``reach`` of the cell: the distance from its centre to the nearest item plus its
+    half diagonal (and ``PAD_M``), which bounds the distance from any point of the cell
+    to its nearest item; ``inf`` where the list holds every item. The items within
+    reach are among those the grid's cells within reach list."""
+    x0 = meta[0]
+    y0 = meta[1]
+    cell = meta[2]
+    nx = int(meta[3])
+    ny = int(meta[4])
+    near = meta[5]
+    near_nx = int(meta[6])
+    n = near_nx * int(meta[7])
+    total = segments.shape[0] + circles.shape[0]
+    half_diag = 0.5 * math.sqrt(2.0) * near * (1.0 + 1e-12)
+    reach = np.empty(n)
+    seen = np.full(total, -1, dtype=np.int64)
+    near_start = np.zeros(n + 1, dtype=np.int64)
+    near_items = np.empty(max(16, 4 * n), dtype=np.int64)
+    size = 0
+    for c in range(n):
+        bx0 = x0 + (c % near_nx) * near
+        by0 = y0 + (c // near_nx) * near
+        bx1 = bx0 + near
+        by1 = by0 + near
+        nearest = _ring_min_distance(
+            bx0 + 0.5 * near, by0 + 0.5 * near, segments, circles, meta, start, items
+        )
+        reach[c] = nearest + half_diag + PAD_M
+        u = reach[c] + PAD_M
+        i_lo = _cell_of(bx0 - u, x0, cell, nx)
+        i_hi = _cell_of(bx1 + u, x0, cell, nx)
+        for j in range(_cell_of(by0 - u, y0, cell, ny), _cell_of(by1 + u, y0, cell, ny) + 1):
+            for p in range(start[j * nx + i_lo], start[j * nx + i_hi + 1]):
+                k = items[p]
+                if seen[k] == c:
+                    continue
+                seen[k] = c
+                if _item_lower_bound(segments, circles, k, bx0, by0, bx1, by1, half_diag) <= u:
+                    if size == near_items.shape[0]:
+                        grown = np.empty(2 * size, dtype=np.int64)
+                        grown[:size] = near_items
+                        near_items = grown
+                    near_items[size] = k
+                    size += 1
+        near_start[c + 1] = size
+        if size - near_start[c] == total:
+            reach[c] = math.inf
+    return near_start, near_items[:size].copy(), reach
+
+
+@njit(cache=True, inline="always")
+def _item_lower_bound(
+    segments: NDArray[np.float64],
+    circles: NDArray[np.float64],
+    k: int,
+    bx0: float,
+    by0: float,
+    bx1: float,
+    by1: float,
+    half_diag: float,
+) -> float:
+    """A lower bound of the distance from item ``k`` to the box ``bx0..bx1`` by
+    ``by0..by1`` (half diagonal ``half_diag``): the larger of the distance between the
+    item's bounding box and the box, and the distance from the item to the box's centre
+    less the half diagonal."""
+    cx = 0.5 * (bx0 + bx1)
+    cy = 0.5 * (by0 + by1)
+    m = segments.shape[0]
+    if k < m:
+        ax = segments[k, 0]
+        ay = segments[k, 1]
+        bx = segments[k, 2]
+        by = segments[k, 3]
+        lo_x = min(ax, bx)
+        hi_x = max(ax, bx)
+        lo_y = min(ay, by)
+        hi_y = max(ay, by)
+        centre = _segment_distance_sqrt(cx, cy, ax, ay, bx, by)
+    else:
+        q = k - m
+        r = circles[q, 2]
+        lo_x = circles[q, 0] - r
+        hi_x = circles[q, 0] + r
+        lo_y = circles[q, 1] - r
+        hi_y = circles[q, 1] + r
+        centre = abs(math.hypot(circles[q, 0] - cx, circles[q, 1] - cy) - r)
+    dx = max(lo_x - bx1, bx0 - hi_x, 0.0)
+    dy = max(lo_y - by1, by0 - hi_y, 0.0)
+    return max(math.hypot(dx, dy), centre - half_diag)
+
+
+@njit(cache=True, inline="always")
+def _near_cell(px: float, py: float, meta: NDArray[np.float64]) -> int:
+    """The index of the near cell holding ``(px, py)``, ``-1`` outside the near cells."""
+    fx = (px - meta[0]) / meta[5]
+    fy = (py - meta[1]) / meta[5]
+    nx = meta[6]
+    if 0.0 <= fx < nx and 0.0 <= fy < meta[7]:
+        return int(fy) * int(nx) + int(fx)
+    return -1
 
 
 # ---------------------------------------------------------------------- ring search
@@ -301,6 +434,35 @@ def min_distance(
     """Distance (m) from ``(px, py)`` to the nearest segment or circle rim: exactly
     ``geometry.min_distance_to_walls_loop(px, py, segments, circles)`` (compiled)."""
     meta, start, items = grid
+    c = _near_cell(px, py, meta)
+    if c < 0:
+        return _ring_min_distance(px, py, segments, circles, meta, start, items)
+    c += int(meta[3]) * int(meta[4]) + 1
+    m = segments.shape[0]
+    best = math.inf
+    for p in range(start[c], start[c + 1]):
+        k = items[p]
+        if k < m:
+            d = _segment_distance_below(px, py, segments, k, best)
+        else:
+            q = k - m
+            d = abs(math.hypot(circles[q, 0] - px, circles[q, 1] - py) - circles[q, 2])
+        if d < best:
+            best = d
+    return best
+
+
+@njit(cache=True, inline="always")
+def _ring_min_distance(
+    px: float,
+    py: float,
+    segments: NDArray[np.float64],
+    circles: NDArray[np.float64],
+    meta: NDArray[np.float64],
+    start: NDArray[np.int64],
+    items: NDArray[np.int64],
+) -> float:
+    """``min_distance`` by the ring search of the grid's cells."""
     x0 = meta[0]
     y0 = meta[1]
     cell = meta[2]
@@ -345,34 +507,42 @@ def side_and_min_distance(
     """``(side_distance(...), min_distance(...))`` at one pose, from one search: every
     step asks both, and the two searches would read the same cells.
 
-    A segment wholly on the followed side is its own clipped part, so its side distance
-    is ``_segment_distance_sqrt`` of the same offset whose ``hypot`` is its distance;
-    the offset is computed once, term for term as both compute it. The side distance is
-    never below the distance, so the search for it goes on (over the same rings, by the
-    same bound) after the distance is settled."""
+    In a near cell, one pass over its list gives the distance, and the side distance
+    when that is within the cell's reach (every item farther than the reach is off the
+    list, and an item's side distance is never below its distance); otherwise the ring
+    search finds the side distance, from the distance and the list's side distance.
+    The side distance is never below the distance, so the ring search for it goes on
+    (over the same rings, by the same bound) after the distance is settled."""
     meta, start, items = grid
+    nx_ = -side_sign * math.sin(yaw_rad)
+    ny_ = side_sign * math.cos(yaw_rad)
+    hx = math.cos(yaw_rad)
+    hy = math.sin(yaw_rad)
     x0 = meta[0]
     y0 = meta[1]
     cell = meta[2]
     nx = int(meta[3])
     ny = int(meta[4])
-    m = segments.shape[0]
-    nx_ = -side_sign * math.sin(yaw_rad)
-    ny_ = side_sign * math.cos(yaw_rad)
-    hx = math.cos(yaw_rad)
-    hy = math.sin(yaw_rad)
-    ci = _cell_of(x_m, x0, cell, nx)
-    cj = _cell_of(y_m, y0, cell, ny)
     best = math.inf  # the distance
     side = math.inf
     settled = False  # best is the distance: no unseen item can undercut it
-    r = 0
+    # Ring -1 is the near cell's list (none outside the near cells).
+    c = _near_cell(x_m, y_m, meta)
+    first = nx * ny + 1 + c
+    ci = _cell_of(x_m, x0, cell, nx)
+    cj = _cell_of(y_m, y0, cell, ny)
+    m = segments.shape[0]
+    r = -1 if c >= 0 else 0
     while True:
-        for j in range(max(cj - r, 0), min(cj + r, ny - 1) + 1):
+        for j in range(max(cj - r, 0) if r >= 0 else 0, min(cj + r, ny - 1) + 1 if r >= 0 else 1):
             for part in range(2 if 0 < r and cj - r < j < cj + r else 1):
-                # max: rounding may leave a side distance an ulp below the distance.
-                reach = max(best, side) + PAD_M
-                lo, hi = _ring_run(j, r, part, x_m, y_m, reach, ci, cj, x0, y0, cell, nx, start)
+                if r < 0:
+                    lo = start[first]
+                    hi = start[first + 1]
+                else:
+                    # max: rounding may leave a side distance an ulp below the distance.
+                    reach = max(best, side) + PAD_M
+                    lo, hi = _ring_run(j, r, part, x_m, y_m, reach, ci, cj, x0, y0, cell, nx, start)
                 for p in range(lo, hi):
                     k = items[p]
                     if k >= m:
@@ -412,13 +582,19 @@ def side_and_min_distance(
                     d = math.sqrt(sq)
                     if d < side:
                         side = d
-        lb = _unseen_bound(x_m, y_m, ci, cj, r, x0, y0, cell, nx, ny)
-        if lb == math.inf:
-            return side, best
-        if best <= lb - PAD_M:
-            settled = True
-            if side <= lb - PAD_M:
+        if r < 0:
+            # The list holds the nearest item, and every item nearer than the reach.
+            if side <= meta[8 + c]:
                 return side, best
+            settled = True
+        else:
+            lb = _unseen_bound(x_m, y_m, ci, cj, r, x0, y0, cell, nx, ny)
+            if lb == math.inf:
+                return side, best
+            if best <= lb - PAD_M:
+                settled = True
+                if side <= lb - PAD_M:
+                    return side, best
         r += 1
 
 
