@@ -119,7 +119,9 @@ def test_escape_length_equals_the_brute_force(w, x, y, yaw, v, backwards, turn, 
     v = -v if backwards else v
     got = escape_length(x, y, yaw, v, turn, seg, circ, grid, radius, 1e-4, 5e-7)
     want = _escape_brute(x, y, yaw, v, turn, seg, circ, radius, 1e-4, 5e-7)
-    assert got == pytest.approx(want, rel=1e-12, abs=1e-15)
+    # The length is a clearance, a difference of distances of up to ~30 m: CPython's hypot
+    # against libm's leaves an ulp of those (~4e-15) in it.
+    assert got == pytest.approx(want, rel=1e-12, abs=1e-14)
 
 
 def test_a_world_builds_its_grid_once() -> None:
