@@ -113,6 +113,7 @@ class BridgeEpisode:
         from ..sim.simulation import world_arrays
         from ..sim.stepper import Stepper, num_steps
         from ..sim.trace import TRACE_COLUMNS
+        from ..sim.world import grid_of
 
         prof = episode.profile
         self.episode = episode
@@ -124,7 +125,7 @@ class BridgeEpisode:
         segments, circles = world_arrays(episode.world)
         self.stepper = Stepper(
             segments, circles, prof.robot, dt_s=prof.dt_s, scan_period_s=prof.scan_period_s,
-            side_sign=side_sign(episode.side),
+            side_sign=side_sign(episode.side), grid=grid_of(episode.world, segments, circles),
         )  # fmt: skip
         self._rng = episode.rng()
         self.stepper.reset(episode.start, self._rng)

@@ -246,6 +246,7 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
         from ..sim.progress import STUCK_WINDOW_S, window_steps
         from ..sim.simulation import validate_start, world_arrays
         from ..sim.stepper import Stepper, num_steps
+        from ..sim.world import grid_of
 
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(f"expected None or 'rgb_array', got {render_mode!r}", field="render_mode")
@@ -283,6 +284,7 @@ class WallFollowEnv(gym.Env):  # type: ignore[type-arg]
             dt_s=self.dt_s,
             scan_period_s=self.scan_period_s,
             side_sign=self._sign,
+            grid=grid_of(self.world, self._segments, self._circles),
         )
         # The DVW fit only describes the scan here; it is not the policy.
         self._fitter = DVWController(self.profile.dvw_params(self.side)) if self.observe_wall else None

@@ -70,7 +70,7 @@ from .lidar import world_arrays as lidar_world_arrays
 from .pose import Pose, as_pose
 from .progress import STUCK_MIN_PATH_M, STUCK_WINDOW_S, new_progress, progress_stuck, window_steps
 from .robot import RobotParams
-from .spatial_index import build_grid, min_distance
+from .spatial_index import min_distance
 from .stepper import Stepper, num_steps
 from .trace import (
     END_COLLISION,
@@ -82,7 +82,7 @@ from .trace import (
     Trace,
     trace_from_columns,
 )
-from .world import World
+from .world import grid_of
 
 __all__ = ["ControllerLike", "Simulation", "record_row", "resolve_side", "validate_start", "world_arrays"]
 
@@ -188,6 +188,7 @@ class Simulation:
             dt_s=self.dt_s,
             scan_period_s=self.scan_period_s,
             side_sign=side_sign(self.side),
+            grid=grid_of(world, self.segments, self.circles),
         )
 
     def run(self, duration_s: float, *, sink: Any = None) -> Trace:
@@ -414,8 +415,7 @@ def validate_start(
     else:
         # Compiled over the grid (a World keeps its own): the float a pass over every
         # item gives, without a Python pass over a map of thousands of segments.
-        own = isinstance(world, World) and world.segments is segments and world.circles is circles
-        grid = world.grid if own else build_grid(segments, circles)
+        grid = grid_of(world, segments, circles)
         c = min_distance(pose.x, pose.y, segments, circles, grid) - body_radius_m
     if not c > 0.0:
         raise ConfigError(

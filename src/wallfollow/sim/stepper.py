@@ -323,10 +323,12 @@ class Stepper:
         scan_period_s: time between scans, seconds (> 0).
         side_sign: the followed side for the true wall distance, -1.0 right, +1.0 left
             (``wallfollow.side.side_sign``).
+        grid: the spatial index of ``segments`` and ``circles`` for every geometry query
+            of the steps (attribute ``grid``; ``world.grid_of`` gives a ``World``'s own),
+            or None to build it here (``spatial_index.build_grid``).
 
     The arguments are not checked again here: ``Simulation`` and the env check them
-    where they enter. The stepper builds the world's grid (``spatial_index.build_grid``,
-    attribute ``grid``) once, for every geometry query of its steps.
+    where they enter.
     """
 
     def __init__(
@@ -338,10 +340,11 @@ class Stepper:
         dt_s: float,
         scan_period_s: float,
         side_sign: float,
+        grid: SegmentGrid | None = None,
     ) -> None:
         self.segments = segments
         self.circles = circles
-        self.grid = build_grid(segments, circles)
+        self.grid = grid if grid is not None else build_grid(segments, circles)
         self.robot = robot
         self.dt_s = dt_s
         self.scan_period_s = scan_period_s

@@ -38,7 +38,7 @@ from .pose import Pose, as_pose
 from .solid_cells import SolidCells
 from .spatial_index import PAD_M, SegmentGrid, build_grid, min_distance
 
-__all__ = ["START_CLEARANCE_M", "World"]
+__all__ = ["START_CLEARANCE_M", "World", "grid_of"]
 
 #: A start pose closer than this to a wall or a circle's rim is refused (metres).
 START_CLEARANCE_M = 0.05
@@ -303,3 +303,11 @@ def _table(
             f"must be finite, got {arr[i, j]}", source=source, field=f"{name}[{i}][{j}]"
         )
     return arr
+
+
+def grid_of(world: Any, segments: NDArray[np.float64], circles: NDArray[np.float64]) -> SegmentGrid:
+    """The spatial index of ``segments`` and ``circles``: the ``World``'s own (built once
+    per world) when they are its arrays, else one built for them."""
+    if isinstance(world, World) and world.segments is segments and world.circles is circles:
+        return world.grid
+    return build_grid(segments, circles)
