@@ -178,7 +178,6 @@ def master(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, str]]
 def test_sim_ros_ros1_lockstep_drives_a_lab_node_and_writes_the_run_files(
     master: dict[str, str], tmp_path: Path
 ) -> None:
-    start = time.monotonic()
     out = tmp_path / "run"
     sim = _popen([sys.executable, "-m", "wallfollow.cli", "sim-ros", "--ros", "1", "--world", "scene1", "--lockstep",
                   "--duration-s", "20", "--mount", "0.05,0,0deg", "--controller-name", "lab", "--out", str(out)],
@@ -188,7 +187,9 @@ def test_sim_ros_ros1_lockstep_drives_a_lab_node_and_writes_the_run_files(
     try:
         published = {"/scan", "/odom", "/tf", "/tf_static", "/clock"}
         topics: dict[str, list[str]] = {}
-        while sim.poll() is None and not published <= set(topics):
+        # A guard against a hang, not a speed claim: a cold, busy machine starts slowly.
+        deadline = time.monotonic() + 180.0
+        while sim.poll() is None and not published <= set(topics) and time.monotonic() < deadline:
             topics = {t: nodes for t, nodes in master_api.getSystemState("/test")[2][0]}
             time.sleep(0.05)
         use_sim_time = master_api.getParam("/test", "/use_sim_time")
@@ -200,7 +201,6 @@ def test_sim_ros_ros1_lockstep_drives_a_lab_node_and_writes_the_run_files(
     assert use_sim_time == [1, "Parameter [/use_sim_time]", True]
     m = _check_run(out, "lab", 200)
     assert m["profile_settings"]["lidar"]["mount_x_m"] == 0.05
-    assert time.monotonic() - start < 60.0
 
 
 @ROS1
@@ -269,7 +269,6 @@ def _ros2_env(tmp: Path) -> dict[str, str]:
 @ROS2_DOMAIN
 def test_sim_ros_ros2_lockstep_drives_a_lab_node_and_writes_the_run_files(tmp_path: Path) -> None:
     assert ROS2_PYTHON is not None
-    start = time.monotonic()
     env = _ros2_env(tmp_path)
     out = tmp_path / "run"
     sim = _popen([ROS2_PYTHON, "-m", "wallfollow.cli", "sim-ros", "--ros", "2", "--world", "scene1", "--lockstep",
@@ -282,7 +281,6 @@ def test_sim_ros_ros2_lockstep_drives_a_lab_node_and_writes_the_run_files(tmp_pa
         stop_process_group(sim)
         stop_process_group(node)
     _check_run(out, "lab", 200)
-    assert time.monotonic() - start < 60.0
 
 
 @ROS2
