@@ -1313,8 +1313,10 @@ def cast_ranges_grid(
         ):  # fmt: skip
             continue
         # Facing away: the sensor lies on the solid side of the wall's line.
-        away = (ox_m - seg_long[0, q]) * seg_long[4, q] + (oy_m - seg_long[1, q]) * seg_long[5, q]
-        if cull and away < -_BOX_PAD_M:
+        if cull and (
+            (ox_m - seg_long[0, q]) * seg_long[4, q] + (oy_m - seg_long[1, q]) * seg_long[5, q]
+            < -_BOX_PAD_M
+        ):
             continue
         pick[n_long] = q
         n_long += 1

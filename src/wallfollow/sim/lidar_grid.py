@@ -136,8 +136,12 @@ def build_lidar_grid(
     if solid_cells is None or nx * ny == 1:
         sheets = 1
         seg_start, seg_cols = _file(mid_x[short], mid_y[short], seg[short], x0, y0, cell, nx, ny)
+        solid = np.zeros((0, 0), dtype=np.uint8)
+        place = (0.0, 0.0, 1.0)
     else:
         sheets = 4
+        solid = solid_cells.solid_array()
+        place = (solid_cells.origin_x_m, solid_cells.origin_y_m, solid_cells.resolution_m)
         side = solid_cells.boundary_sides.astype(np.float64)
         horizontal = seg[:, 1] == seg[:, 3]
         normals[horizontal, 1] = side[horizontal]
@@ -160,12 +164,6 @@ def build_lidar_grid(
         0.5 * float(lengths[short].max()) if short.any() else 0.0,
         float(circ[small, 2].max()) if small.any() else 0.0,
     )
-    if sheets == 4 and solid_cells is not None:
-        solid = solid_cells.solid_array()
-        place = (solid_cells.origin_x_m, solid_cells.origin_y_m, solid_cells.resolution_m)
-    else:
-        solid = np.zeros((0, 0), dtype=np.uint8)
-        place = (0.0, 0.0, 1.0)
     meta = np.array([x0, y0, cell, float(nx), float(ny), reach, float(sheets), *place])
     seg_long = np.ascontiguousarray(np.hstack((seg[~short], normals[~short])).T)
     circ_long = np.ascontiguousarray(circ[~small].T)
